@@ -72,6 +72,8 @@ impl StudyOptions {
             self.duration_s,
         );
         (s.min_g, s.max_g, s.step_g, s.resolution_g) = self.scan_g;
+        // The studies run their searches in parallel: bisect each edge.
+        s.points_per_round = Some(1);
         find_threshold(&s)
     }
 

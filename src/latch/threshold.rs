@@ -33,6 +33,12 @@ pub struct ThresholdSearch {
     pub step_g: f64,
     /// Resolution of the refined edges, g.
     pub resolution_g: f64,
+    /// Amplitudes simulated per refinement round (k-section with k
+    /// interior points, run in parallel). `None`: one per worker thread,
+    /// the fastest wall time for a single search; studies that run several
+    /// searches in parallel use 1 (bisection), which needs the fewest
+    /// simulations (log2 instead of k·log_(k+1) of the bracket ratio).
+    pub points_per_round: Option<usize>,
 }
 
 impl ThresholdSearch {
@@ -45,6 +51,7 @@ impl ThresholdSearch {
             max_g: 300.0,
             step_g: 5.0,
             resolution_g: 0.1,
+            points_per_round: None,
         }
     }
 }
@@ -139,10 +146,13 @@ pub fn find_threshold(search: &ThresholdSearch) -> Result<ThresholdResult> {
         .filter(|w| w[0].1 != w[1].1)
         .map(|w| (w[0].0, w[1].0, w[0].1))
         .collect();
-    // k-section with one interior point per worker thread and round (k = 2,
-    // i.e. trisection, on two cores): the new bracket is the first adjacent
-    // pair whose outcomes differ.
-    let k = rayon::current_num_threads().clamp(1, 8);
+    // k-section with k interior points per round (by default one per worker
+    // thread: trisection on two cores): the new bracket is the first
+    // adjacent pair whose outcomes differ.
+    let k = search
+        .points_per_round
+        .unwrap_or_else(rayon::current_num_threads)
+        .clamp(1, 8);
     let edges: Vec<(f64, f64, bool)> = brackets
         .par_iter()
         .map(
