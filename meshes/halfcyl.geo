@@ -15,9 +15,13 @@
 //            to the contact line, volumes meshed by 3D Delaunay (no extrusion)
 //        2 = "ansys-like": uniform size hu, 3D Delaunay
 //
-// Size law (modes 0 and 1): h(d) = min(hf, hc + g * d), d = sqrt(x^2 + y^2)
-// is the distance to the contact line (in the cross-section: to the contact
-// point). Set every value below from the command line with -setnumber.
+// Size law (modes 0 and 1): h(d) = min(hf, hc + g * max(0, d - dc)),
+// d = sqrt(x^2 + y^2) the distance to the contact line (in the cross-section:
+// to the contact point). dc = 0 (default, the committed meshes) grades from
+// the line itself, so the contact edge at d = b sits in elements of about
+// hc + g*b; dc > 0 keeps h = hc over a plateau d < dc that holds the whole
+// contact patch (the "plateau" family of docs/verification/plateau.md).
+// Set every value below from the command line with -setnumber.
 
 DefineConstant[
   scene  = {0, Choices{0="pair-quarter", 1="plane-quarter", 2="pair", 3="hertz-slab"},
@@ -27,6 +31,7 @@ DefineConstant[
   a      = {22.8e-6, Name "Parameters/04axial length a"},
   wc     = {6e-6,   Name "Parameters/05contact patch half-width w_c"},
   hc     = {7e-9,   Name "Parameters/06size at contact h_c"},
+  dc     = {0,      Name "Parameters/06bsize plateau radius d_c"},
   hf     = {5e-6,   Name "Parameters/07far size h_f"},
   g      = {0.25,   Name "Parameters/08size growth g"},
   nz     = {18,     Name "Parameters/09layers (per half length)"},
@@ -40,6 +45,10 @@ DefineConstant[
 
 If (wc <= 0 || wc >= r)
   Error("halfcyl.geo: need 0 < wc < r (got wc = %g, r = %g)", wc, r);
+  Exit;
+EndIf
+If (dc < 0 || dc >= wc)
+  Error("halfcyl.geo: need 0 <= dc < wc (got dc = %g, wc = %g)", dc, wc);
   Exit;
 EndIf
 If (scene == 3 && mode != 0)
@@ -247,7 +256,11 @@ Field[1] = MathEval;
 If (mode == 2)
   Field[1].F = Sprintf("%.9g", hu);
 Else
-  Field[1].F = Sprintf("Min(%.9g, %.9g + %.9g * Sqrt(x^2 + y^2))", hf, hc, g);
+  If (dc > 0)
+    Field[1].F = Sprintf("Min(%.9g, %.9g + %.9g * Max(0, Sqrt(x^2 + y^2) - %.9g))", hf, hc, g, dc);
+  Else
+    Field[1].F = Sprintf("Min(%.9g, %.9g + %.9g * Sqrt(x^2 + y^2))", hf, hc, g);
+  EndIf
 EndIf
 Background Field = 1;
 Mesh.MeshSizeExtendFromBoundary = 0;
