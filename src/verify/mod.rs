@@ -1464,7 +1464,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
             .min_by(|a, b| a.total_s().total_cmp(&b.total_s()));
         let mut sm = String::new();
         writeln!(sm, "## Summary\n")?;
-        writeln!(sm, "- Converged deflection of the pair at 5 mN: δ∞ = {:.4} ± {:.4} nm (pair-quarter TET10, six levels; TET4's eight levels give {:.4} ± {:.4} nm with the theoretical order 2). The TET10 levels scatter by ±0.1-0.4% without a visible trend, so the reference is good to {:.1}%: errors of 0.1% and 0.01% cannot be certified with these meshes.", ref5.value * 1e9, ref5.error * 1e9,
+        writeln!(sm, "- Converged deflection of the pair at 5 mN: δ∞ = {:.4} ± {:.4} nm (pair-quarter TET10, six levels; TET4's eight levels give {:.4} ± {:.4} nm with the theoretical order 2). The TET10 levels scatter by ±0.1-0.4% without a visible trend, so the reference is good to {:.1}%: errors of 0.1% and 0.01% cannot be certified with these meshes. Why, and a mesh family that converges smoothly (measured outside this run): [plateau.md]({prefix}plateau.md).", ref5.value * 1e9, ref5.error * 1e9,
             refs[&key("pair-quarter", "TET4")].at(5e-3).map(|e| e.value * 1e9).unwrap_or(f64::NAN),
             refs[&key("pair-quarter", "TET4")].at(5e-3).map(|e| e.error * 1e9).unwrap_or(f64::NAN),
             100.0 * u_ref)?;
