@@ -27,10 +27,12 @@ pub struct BenchArgs {
     /// Skip the AMD comparison.
     #[arg(long)]
     pub no_compare: bool,
-    /// Size scale s of the graded pair-quarter TET10 mesh of the Fig. 9
-    /// sweep (`latchfem verify`'s family; see [`FIG9_LEVEL_S`]).
-    #[arg(long, default_value_t = FIG9_LEVEL_S)]
-    pub fig9_s: f64,
+    /// Mesh of the Fig. 9 sweep (pair-quarter TET10, made with gmsh into
+    /// `--mesh-dir` on first use): `plateau:HC_NM:G` (the plateau family of
+    /// `latchfem verify` §1b) or `graded:S` (its graded family). Default:
+    /// the cheapest pair configuration that reaches 0.1% (`FIG9_MESH`).
+    #[arg(long, default_value = FIG9_MESH, value_parser = parse_fig9_mesh)]
+    pub fig9_mesh: crate::verify::study::MeshSpec,
     /// Skip the Fig. 9 sweep.
     #[arg(long)]
     pub no_fig9: bool,
@@ -39,17 +41,38 @@ pub struct BenchArgs {
     pub mesh_dir: std::path::PathBuf,
 }
 
-/// The graded level (size scale s) of `latchfem verify` for the Fig. 9
-/// benchmark. The issue asks for the level that reaches 0.1% error; in
-/// docs/verification.md no level demonstrably does: the TET10 levels
-/// scatter by ±0.1-0.4% around the extrapolated value, whose own
-/// uncertainty is 0.2-0.4%. s = 1 (the committed default mesh, level 3,
-/// 212,625 free DOFs) is the one whose deviation from δ∞ is smallest at
-/// every force (0.02-0.09%), i.e. the cheapest level inside the scatter.
-pub const FIG9_LEVEL_S: f64 = 1.0;
+/// The mesh of the Fig. 9 benchmark: the cheapest pair-quarter
+/// configuration of docs/verification.md that reaches 0.1% error at 0.5, 5
+/// and 10 mN against the plateau reference (§2, "0.1% on the pair"): the
+/// plateau mesh h_c = 28 nm, g = 0.25.
+pub const FIG9_MESH: &str = "plateau:28:0.25";
+
+/// Parses `plateau:HC_NM:G` or `graded:S`.
+pub fn parse_fig9_mesh(s: &str) -> Result<crate::verify::study::MeshSpec, String> {
+    use crate::verify::study::MeshSpec;
+    let parts: Vec<&str> = s.split(':').collect();
+    let num = |t: &str, what: &str| -> Result<f64, String> {
+        t.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite() && *v > 0.0)
+            .ok_or_else(|| format!("--fig9-mesh `{s}`: {what} must be a number > 0, got `{t}`"))
+    };
+    match parts.as_slice() {
+        ["plateau", hc, g] => Ok(MeshSpec::Plateau {
+            hc: num(hc, "HC_NM")? * 1e-9,
+            g: num(g, "G")?,
+        }),
+        ["graded", sc] => Ok(MeshSpec::Graded {
+            s: num(sc, "S")?,
+        }),
+        _ => Err(format!(
+            "--fig9-mesh `{s}`: expected `plateau:HC_NM:G` (e.g. plateau:28:0.25) or `graded:S` (e.g. graded:1)"
+        )),
+    }
+}
 
 /// The full Fig. 9 sweep (the 8 default forces) on the default scene at
-/// graded level `s`: wall time per phase, s, and the factorisation rate.
+/// a given mesh: wall time per phase, s, and the factorisation rate.
 #[derive(Clone, Debug)]
 pub struct Fig9Bench {
     /// Free DOFs.
@@ -76,13 +99,16 @@ pub struct Fig9Bench {
     pub deflection_5mn_m: f64,
 }
 
-/// Runs the Fig. 9 sweep on the graded pair-quarter TET10 mesh of size scale `s`.
-pub fn fig9_sweep(s: f64, mesh_dir: &std::path::Path) -> anyhow::Result<Fig9Bench> {
-    use crate::verify::study::{self, Config, MeshSpec, SceneKind, DEFAULT_LENGTH_M};
+/// Runs the Fig. 9 sweep on the pair-quarter TET10 mesh `mesh`.
+pub fn fig9_sweep(
+    mesh: crate::verify::study::MeshSpec,
+    mesh_dir: &std::path::Path,
+) -> anyhow::Result<Fig9Bench> {
+    use crate::verify::study::{self, Config, SceneKind, DEFAULT_LENGTH_M};
     let cfg = Config {
         scene: SceneKind::PairQuarter,
         order: 2,
-        mesh: MeshSpec::Graded { s },
+        mesh,
         length_m: DEFAULT_LENGTH_M,
     };
     let (mesh, meshing_s) = study::ensure_mesh(&cfg, mesh_dir)?;
@@ -314,13 +340,13 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         100.0 * big.flops / big.factorisation_s / 1e9 / (peak1 * threads as f64)
     );
     if !args.no_fig9 {
-        let b = fig9_sweep(args.fig9_s, &args.mesh_dir)?;
+        let b = fig9_sweep(args.fig9_mesh, &args.mesh_dir)?;
         let total =
             b.meshing_s + b.read_s + b.assembly_s + b.analysis_s + b.factorisation_s + b.sweep_s;
         let gf = b.flops / b.factorisation_s / 1e9;
         println!(
-            "Fig. 9 sweep (8 forces, pair-quarter TET10 graded s = {}, {} free DOFs, nnz(L) {:.1}M): total {:.1} s",
-            args.fig9_s,
+            "Fig. 9 sweep (8 forces, pair-quarter TET10 {}, {} free DOFs, nnz(L) {:.1}M): total {:.1} s",
+            args.fig9_mesh.label(),
             b.dofs,
             b.nnz_l as f64 / 1e6,
             total

@@ -166,6 +166,12 @@ struct Plan {
     tet4_s: Vec<f64>,
     pair_s: Vec<f64>,
     iso_hc: Vec<f64>,
+    /// Plateau meshes (h_c m, g) of pair-quarter and plane-quarter TET10,
+    /// coarse to fine; empty in the quick run.
+    plateau: Vec<(f64, f64)>,
+    /// The plateau reference: base level, the base with h_c refined, the
+    /// base with g refined (members of `plateau`).
+    plateau_ref: [(f64, f64); 3],
     uniform_hu: Vec<f64>,
     ansys_hu: f64,
     penalty_s: f64,
@@ -185,6 +191,8 @@ impl Plan {
                 tet4_s: vec![4.0, 3.175, 2.52, 2.0],
                 pair_s: vec![4.0],
                 iso_hc: vec![],
+                plateau: vec![],
+                plateau_ref: [(0.0, 0.0); 3],
                 uniform_hu: vec![4e-6],
                 ansys_hu: 4e-6,
                 penalty_s: 2.52,
@@ -199,6 +207,14 @@ impl Plan {
                 tet4_s: vec![2.52, 2.0, 1.587, 1.26, 1.0, 0.794, 0.63, 0.5],
                 pair_s: vec![2.52, 2.0],
                 iso_hc: vec![100e-9, 50e-9],
+                plateau: vec![
+                    (56e-9, 0.25),
+                    (40e-9, 0.25),
+                    (28e-9, 0.25),
+                    (20e-9, 0.25),
+                    (28e-9, 0.125),
+                ],
+                plateau_ref: [(28e-9, 0.25), (20e-9, 0.25), (28e-9, 0.125)],
                 uniform_hu: vec![3e-6, 1.83e-6],
                 ansys_hu: 1.83e-6,
                 penalty_s: 1.0,
@@ -277,6 +293,20 @@ pub fn reference_of(recs: &[&Record], source: &str) -> Option<Reference> {
         forces_n: forces,
         extrapolation: ex,
     })
+}
+
+/// The plateau reference from three solves at one force: the base mesh,
+/// the base with h_c refined and the base with the growth g refined. The
+/// value is the g-refined solve (g is the larger of the two remaining
+/// errors in docs/verification/plateau.md); U is the sum of the two last
+/// changes |δ(h_c fine) − δ(base)| + |δ(g fine) − δ(base)|, i.e. each
+/// remaining error taken as at most its last change (true for a rate of at
+/// least 2 at the h_c ratio 1.4 and of at least 1 at the g ratio 2). A
+/// bound read off the levels, not a Richardson fit: the plateau levels
+/// are not self-similar (h_c and g are refined separately, to keep the
+/// DOFs affordable).
+pub fn plateau_estimate(base: f64, hc_fine: f64, g_fine: f64) -> (f64, f64) {
+    (g_fine, (hc_fine - base).abs() + (g_fine - base).abs())
 }
 
 /// Small-strain diagnostic for a line contact of two identical cylinders at
@@ -556,6 +586,72 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
             );
         }
     }
+    // ------------------------------------------------ 1b. plateau meshes
+    let mut plateau_idx: BTreeMap<String, Vec<usize>> = BTreeMap::new();
+    let mut plateau_refs: BTreeMap<String, Reference> = BTreeMap::new();
+    for scene in [SceneKind::PairQuarter, SceneKind::PlaneQuarter] {
+        if plan.plateau.is_empty() {
+            break;
+        }
+        let mut idx = Vec::new();
+        for &(hc, g) in &plan.plateau {
+            let cfg = Config {
+                scene,
+                order: 2,
+                mesh: MeshSpec::Plateau { hc, g },
+                length_m: a0,
+            };
+            idx.push(solve(cfg, &conv_forces, &[], &mut all)?);
+        }
+        let find = |(hc, g): (f64, f64)| {
+            idx.iter()
+                .copied()
+                .find(|&i| all[i].config.mesh == MeshSpec::Plateau { hc, g })
+                .expect("plateau_ref levels are members of plateau")
+        };
+        let [b, h, gg] = plan.plateau_ref.map(find);
+        let extrapolation = (0..conv_forces.len())
+            .map(|j| {
+                let (value, error) = plateau_estimate(
+                    all[b].deflection_m[j],
+                    all[h].deflection_m[j],
+                    all[gg].deflection_m[j],
+                );
+                Estimate {
+                    value,
+                    error,
+                    order: f64::NAN,
+                    sigma: f64::NAN,
+                    order_three_level: f64::NAN,
+                    value_three_level: f64::NAN,
+                    monotone: false,
+                }
+            })
+            .collect();
+        let r = Reference {
+            source: format!("{} TET10 plateau", scene.name()),
+            forces_n: conv_forces.clone(),
+            extrapolation,
+        };
+        // Two estimates of the same model from different mesh families
+        // must agree within the graded one's U (a coverage-2 interval of a
+        // least-squares fit with scatter) plus the plateau bound.
+        let graded = &refs[&key(scene.name(), "TET10")];
+        for (j, e) in r.extrapolation.iter().enumerate() {
+            let eg = &graded.extrapolation[j];
+            let d = (e.value - eg.value).abs();
+            let tol = eg.error + e.error;
+            checks.add(
+                format!("plateau.{}.vs_graded.{:.1}mN", scene.name(), conv_forces[j] * 1e3),
+                d <= tol,
+                format!("{:.3e} m", d),
+                format!("<= {:.3e} m", tol),
+                "the plateau bound and the graded family's fit estimate the same deflection: they must agree within the sum of their uncertainties",
+            );
+        }
+        plateau_idx.insert(scene.name().to_string(), idx);
+        plateau_refs.insert(scene.name().to_string(), r);
+    }
     // Every solve: force balance and residual.
     let worst_balance = all
         .iter()
@@ -807,17 +903,72 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
     }
     conv_chart.save_svg(&out.join("convergence.svg"), (800, 560))?;
 
+    // ---- 1b. plateau meshes
+    if !plateau_refs.is_empty() {
+        writeln!(md, "\n## 1b. Plateau meshes: a reference below 0.1%\n")?;
+        writeln!(md, "The graded family puts the contact edge (d = b) in elements of about h_c + g·b (70 nm at s = 1, 3.6 per half-width at 5 mN) at every level, so its levels scatter instead of converging; the far size, the axial layers and the free end do not matter (≤ 1e-5). Measured one parameter at a time in [plateau.md]({prefix}plateau.md). The plateau meshes keep h = h_c up to d = {:.1} µm (the whole patch up to 10 mN, b = 355 nm), then grow with slope g to 5 µm, 18 layers. Reference: the g-refined solve, with U = |δ(h_c refined) − δ(base)| + |δ(g refined) − δ(base)| (base h_c = {:.0} nm, g = {}; h_c refined to {:.0} nm; g refined to {}): each remaining error taken as at most its last change, a bound read off the levels, not a fit.\n",
+            study::PLATEAU_RADIUS_M * 1e6,
+            plan.plateau_ref[0].0 * 1e9,
+            plan.plateau_ref[0].1,
+            plan.plateau_ref[1].0 * 1e9,
+            plan.plateau_ref[2].1)?;
+        writeln!(
+            md,
+            "| scene | mesh | free DOFs | δ 0.5 mN (nm) | δ 5 mN (nm) | δ 10 mN (nm) | total (s) |"
+        )?;
+        writeln!(md, "|---|---|---|---|---|---|---|")?;
+        for (scene, idx) in &plateau_idx {
+            for &i in idx {
+                let r = &all[i];
+                writeln!(
+                    md,
+                    "| {scene} | {} | {} | {:.5} | {:.5} | {:.5} | {:.1} |",
+                    r.config.mesh.label(),
+                    r.free_dofs,
+                    r.deflection_m[0] * 1e9,
+                    r.deflection_m[1] * 1e9,
+                    r.deflection_m[2] * 1e9,
+                    r.total_s()
+                )?;
+            }
+        }
+        writeln!(md, "\n| scene | F (mN) | δ∞ plateau (nm) | U (nm) | U/δ∞ | δ∞ graded fit (nm) | U graded (nm) | plateau − graded |")?;
+        writeln!(md, "|---|---|---|---|---|---|---|---|")?;
+        for (scene, r) in &plateau_refs {
+            let g = &refs[&key(scene, "TET10")];
+            for (j, e) in r.extrapolation.iter().enumerate() {
+                let eg = &g.extrapolation[j];
+                writeln!(
+                    md,
+                    "| {scene} | {:.1} | {:.5} | {:.5} | {:.1e} | {:.5} | {:.5} | {} |",
+                    r.forces_n[j] * 1e3,
+                    e.value * 1e9,
+                    e.error * 1e9,
+                    e.error / e.value,
+                    eg.value * 1e9,
+                    eg.error * 1e9,
+                    pct(rel(e.value, eg.value))
+                )?;
+            }
+        }
+        writeln!(md, "\nThe speed table (§2) measures errors against this reference. §1's graded fit stays the reference of the analytical laws (§5, whose differences are 5-9%).")?;
+    }
+
     // ---- 2. speed against error
     writeln!(md, "\n## 2. Speed against error\n")?;
-    writeln!(md, "Each configuration solves 0.5, 5 and 10 mN with one factorisation. Phases (s): meshing (gmsh, `scripts/mesh.sh custom`; measured when the cached mesh was made, possibly in an earlier run), read (mesh and scene), assembly (checks, pattern, stiffness, contact rows), analysis (METIS ordering, symbolic), factorisation (numeric Cholesky of K̂), contact (active-set iterations of the three loads: the columns K̂⁻¹Gᵀ of newly active rows, the dense condensed solves and the recoveries; fem's contact solver does not time these apart, the count of linear solves is given). Error: the largest |δ − δ∞|/δ∞ over the three forces against the TET10 reference of the same scene (pair, isotropic and uniform meshes against `pair-quarter`). [speed_error.csv]({prefix}speed_error.csv), [error_time.svg]({prefix}error_time.svg), [error_dofs.svg]({prefix}error_dofs.svg).\n")?;
+    writeln!(md, "Each configuration solves 0.5, 5 and 10 mN with one factorisation. Phases (s): meshing (gmsh, `scripts/mesh.sh custom`; measured when the cached mesh was made, possibly in an earlier run), read (mesh and scene), assembly (checks, pattern, stiffness, contact rows), analysis (METIS ordering, symbolic), factorisation (numeric Cholesky of K̂), contact (active-set iterations of the three loads: the columns K̂⁻¹Gᵀ of newly active rows, the dense condensed solves and the recoveries; fem's contact solver does not time these apart, the count of linear solves is given). Error: the largest |δ − δ∞|/δ∞ over the three forces against the TET10 reference of the same scene (pair, isotropic and uniform meshes against `pair-quarter`): {}. [speed_error.csv]({prefix}speed_error.csv), [error_time.svg]({prefix}error_time.svg), [error_dofs.svg]({prefix}error_dofs.svg).\n", if plateau_refs.is_empty() { "the graded family's least-squares fit of §1 (this run has no plateau meshes)" } else { "the plateau bound of §1b, whose uncertainty (0.01-0.05%) is ten times below the graded fit's" })?;
     writeln!(md, "| configuration | free DOFs | nnz(L) | memory (GB) | mesh | read | assembly | analysis | factorisation | contact (solves) | total (s) | max error |")?;
     writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|")?;
     let mut speed_csv = String::from("label,scene,element,mesh,free_dofs,factor_nnz,peak_rss_bytes,meshing_s,read_s,assembly_s,analysis_s,factorisation_s,contact_s,solves,total_s,error_5mN_rel,max_error_rel\n");
+    // The speed table's reference: the plateau bound where the run has it
+    // (full run; tighter), else the graded family's fit.
+    let speed_ref_pq = plateau_refs.get("pair-quarter").unwrap_or(&ref_pq);
+    let speed_ref_plane = plateau_refs.get("plane-quarter").unwrap_or(&ref_plane);
     let ref_for = |r: &Record| -> &Reference {
         if r.config.scene == SceneKind::PlaneQuarter {
-            &ref_plane
+            speed_ref_plane
         } else {
-            &ref_pq
+            speed_ref_pq
         }
     };
     let speed_set: Vec<usize> = (0..all.len())
@@ -880,9 +1031,9 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
             ("plane-quarter", vec![SceneKind::PlaneQuarter]),
         ] {
             let refr = if scenes[0] == SceneKind::PlaneQuarter {
-                &ref_plane
+                speed_ref_plane
             } else {
-                &ref_pq
+                speed_ref_pq
             };
             let u = refr
                 .extrapolation
@@ -927,6 +1078,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
         let kind = match r.config.mesh {
             MeshSpec::Graded { .. } => "graded",
             MeshSpec::Isotropic { .. } => "isotropic",
+            MeshSpec::Plateau { .. } => "plateau",
             MeshSpec::Uniform { .. } => "uniform",
         };
         groups
@@ -1464,10 +1616,14 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
             .min_by(|a, b| a.total_s().total_cmp(&b.total_s()));
         let mut sm = String::new();
         writeln!(sm, "## Summary\n")?;
-        writeln!(sm, "- Converged deflection of the pair at 5 mN: δ∞ = {:.4} ± {:.4} nm (pair-quarter TET10, six levels; TET4's eight levels give {:.4} ± {:.4} nm with the theoretical order 2). The TET10 levels scatter by ±0.1-0.4% without a visible trend, so the reference is good to {:.1}%: errors of 0.1% and 0.01% cannot be certified with these meshes. Why, and a mesh family that converges smoothly (measured outside this run): [plateau.md]({prefix}plateau.md).", ref5.value * 1e9, ref5.error * 1e9,
+        writeln!(sm, "- Converged deflection of the pair at 5 mN: δ∞ = {:.4} ± {:.4} nm (pair-quarter TET10, six levels; TET4's eight levels give {:.4} ± {:.4} nm with the theoretical order 2). The TET10 levels scatter by ±0.1-0.4% without a visible trend, so the reference is good to {:.1}%: errors of 0.1% and 0.01% cannot be certified with these meshes.", ref5.value * 1e9, ref5.error * 1e9,
             refs[&key("pair-quarter", "TET4")].at(5e-3).map(|e| e.value * 1e9).unwrap_or(f64::NAN),
             refs[&key("pair-quarter", "TET4")].at(5e-3).map(|e| e.error * 1e9).unwrap_or(f64::NAN),
             100.0 * u_ref)?;
+        match plateau_refs.get("pair-quarter").and_then(|r| r.at(5e-3)) {
+            Some(e) => writeln!(sm, "- Plateau meshes (§1b; h = h_c over the whole contact patch, which the graded family does not give: [plateau.md]({prefix}plateau.md)): δ(5 mN) = {:.4} ± {:.4} nm ({:.1e} relative), {} from the graded fit and inside its U; §2 measures errors against this bound, so its 0.1% rows are resolved.", e.value * 1e9, e.error * 1e9, e.error / e.value, pct(rel(e.value, ref5.value)))?,
+            None => writeln!(sm, "- Why the graded levels scatter, and a mesh family that converges smoothly (the full run solves it as §1b): [plateau.md]({prefix}plateau.md).")?,
+        }
         writeln!(sm, "- FEM secant at 5 mN: {:.4e} ± {:.1e} N/m; the paper's k_c = {:.4e} N/m is {} from it, Eq. (3)'s secant {}.", k, uk, args.k_c, pct(rel(args.k_c, k)), pct(rel(PuttockThwaite::new(material, radius, a0)?.secant_stiffness(5e-3)?, k)))?;
         if let Some(r) = e1 {
             writeln!(

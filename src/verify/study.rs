@@ -16,6 +16,10 @@ use fem::contact::Enforcement;
 /// The default axial length of the scenes, m (meshes/README.md: `a`).
 pub const DEFAULT_LENGTH_M: f64 = 22.8e-6;
 
+/// Radius of the size plateau of [`MeshSpec::Plateau`], m: 1.13 b at
+/// 10 mN (b = 355 nm, the largest half-width of the studies at a = 22.8 µm).
+pub const PLATEAU_RADIUS_M: f64 = 0.4e-6;
+
 /// Which scene.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum SceneKind {
@@ -54,6 +58,17 @@ pub enum MeshSpec {
         /// Size at the contact line, m.
         hc: f64,
     },
+    /// Graded cross-section with a size plateau: h = `hc` up to
+    /// [`PLATEAU_RADIUS_M`] from the contact line (the whole patch up to
+    /// 10 mN), then growing with slope `g` to h_f = 5 µm; 18 layers. The
+    /// contact edges then lie in elements of size `hc` at every force, which
+    /// removes the scatter of the graded family (docs/verification/plateau.md).
+    Plateau {
+        /// Size over the plateau, m.
+        hc: f64,
+        /// Growth of the size beyond the plateau (dimensionless).
+        g: f64,
+    },
     /// Uniform size `hu` (the "ANSYS-like" mesh for the full pair).
     Uniform {
         /// Element size, m.
@@ -67,6 +82,7 @@ impl MeshSpec {
         match *self {
             MeshSpec::Graded { s } => format!("graded s={s}"),
             MeshSpec::Isotropic { hc } => format!("isotropic hc={:.0}nm", hc * 1e9),
+            MeshSpec::Plateau { hc, g } => format!("plateau hc={:.0}nm g={g}", hc * 1e9),
             MeshSpec::Uniform { hu } => format!("uniform hu={:.2}um", hu * 1e6),
         }
     }
@@ -130,6 +146,17 @@ impl Config {
             }
             MeshSpec::Isotropic { hc } => {
                 p.extend([("mode", 1.0), ("hc", hc), ("g", 0.25), ("hf", 5e-6)]);
+            }
+            MeshSpec::Plateau { hc, g } => {
+                let nz = (18.0 * (a / DEFAULT_LENGTH_M).sqrt()).round().max(2.0);
+                p.extend([
+                    ("hc", hc),
+                    ("g", g),
+                    ("hf", 5e-6),
+                    ("nz", nz),
+                    ("zratio", 8.0),
+                    ("dc", PLATEAU_RADIUS_M),
+                ]);
             }
             MeshSpec::Uniform { hu } => p.extend([("mode", 2.0), ("hu", hu)]),
         }
