@@ -1049,18 +1049,40 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
                 format!("not resolvable: the reference's own estimate is {:.1e}", u)
             } else {
                 match best {
-                    Some(r) => format!(
-                        "**{}** ({} free DOFs, {:.1} s, max error {:.2e})",
-                        r.label,
-                        r.free_dofs,
-                        r.total_s(),
-                        max_err(r)
-                    ),
+                    Some(r) => {
+                        // Against the truth: the error against the
+                        // reference plus the reference's own U, per force.
+                        let bound = (0..r.forces_n.len())
+                            .map(|j| {
+                                let u_j = refr
+                                    .at(r.forces_n[j])
+                                    .map(|e| e.error / e.value)
+                                    .unwrap_or(f64::NAN);
+                                err_of(r, refr, j).abs() + u_j
+                            })
+                            .fold(0.0, f64::max);
+                        format!(
+                            "**{}** ({} free DOFs, {:.1} s, max error {:.2e}; with the reference's U at most {:.2e}{})",
+                            r.label,
+                            r.free_dofs,
+                            r.total_s(),
+                            max_err(r),
+                            bound,
+                            if bound > target {
+                                ", above the target at some force: certified only where the table's per-force errors plus U stay below it"
+                            } else {
+                                ""
+                            }
+                        )
+                    }
                     None => "no configuration of this run".into(),
                 }
             };
             writeln!(md, "- {name} on {group}: {line}")?;
         }
+    }
+    if !plateau_refs.is_empty() {
+        writeln!(md, "\nThe graded levels scatter by ±0.1-0.4% (§1b): a graded level inside a target is one that happens to sit inside it at these three forces, not one that converged there; the plateau levels get there by convergence.")?;
     }
     let mut et = Chart::new(
         "Max deflection error (0.5, 5, 10 mN) against wall time",
@@ -1621,7 +1643,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
             refs[&key("pair-quarter", "TET4")].at(5e-3).map(|e| e.error * 1e9).unwrap_or(f64::NAN),
             100.0 * u_ref)?;
         match plateau_refs.get("pair-quarter").and_then(|r| r.at(5e-3)) {
-            Some(e) => writeln!(sm, "- Plateau meshes (§1b; h = h_c over the whole contact patch, which the graded family does not give: [plateau.md]({prefix}plateau.md)): δ(5 mN) = {:.4} ± {:.4} nm ({:.1e} relative), {} from the graded fit and inside its U; §2 measures errors against this bound, so its 0.1% rows are resolved.", e.value * 1e9, e.error * 1e9, e.error / e.value, pct(rel(e.value, ref5.value)))?,
+            Some(e) => writeln!(sm, "- Plateau meshes (§1b; h = h_c over the whole contact patch, which the graded family does not give: [plateau.md]({prefix}plateau.md)): δ(5 mN) = {:.4} ± {:.4} nm ({:.1e} relative), {} from the graded fit and inside its U; §2 measures errors against this bound, so its 0.1% rows are resolved (with the error bounds that include the reference's U).", e.value * 1e9, e.error * 1e9, e.error / e.value, pct(rel(e.value, ref5.value)))?,
             None => writeln!(sm, "- Why the graded levels scatter, and a mesh family that converges smoothly (the full run solves it as §1b): [plateau.md]({prefix}plateau.md).")?,
         }
         writeln!(sm, "- FEM secant at 5 mN: {:.4e} ± {:.1e} N/m; the paper's k_c = {:.4e} N/m is {} from it, Eq. (3)'s secant {}.", k, uk, args.k_c, pct(rel(args.k_c, k)), pct(rel(PuttockThwaite::new(material, radius, a0)?.secant_stiffness(5e-3)?, k)))?;
