@@ -1712,3 +1712,18 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::plateau_estimate;
+
+    /// Goal: the plateau bound takes the g-refined value and adds both last
+    /// changes in magnitude, whatever their signs (a cancelling pair must
+    /// not shrink the bound). Exact arithmetic on binary fractions.
+    #[test]
+    fn plateau_bound_adds_both_changes() {
+        assert_eq!(plateau_estimate(1.0, 1.25, 1.5), (1.5, 0.75));
+        assert_eq!(plateau_estimate(1.0, 0.75, 1.5), (1.5, 0.75));
+        assert_eq!(plateau_estimate(1.0, 1.0, 1.0), (1.0, 0.0));
+    }
+}
