@@ -662,7 +662,11 @@ pub struct ContactResult {
     /// Largest penetration, m.
     pub max_penetration_m: f64,
     /// |(contact resultant + applied load)·ê| / |applied load| on the slave
-    /// bodies, ê the direction of their applied load.
+    /// bodies, ê the direction of their applied load; when the slave
+    /// bodies carry no load (e.g. the slave surface is on the fixed body),
+    /// the same balance on the other bodies, which feel the opposite
+    /// contact resultant; NaN when neither side is loaded (nothing to
+    /// balance against).
     pub force_balance_rel: f64,
     /// Contact resultant on the slave side, N (model, not scaled by the symmetry factor).
     #[serde(rename = "contact_force_N")]
@@ -796,6 +800,8 @@ pub struct ContactModel {
     pub timings: fem::contact::BuildTimings,
     /// Nodes of the bodies that carry a slave surface.
     pub slave_body_nodes: Vec<usize>,
+    /// Nodes of the other bodies.
+    pub other_body_nodes: Vec<usize>,
 }
 
 /// Builds the contact model of a scene with contact pairs.
@@ -837,6 +843,7 @@ pub fn contact_model(ls: &LoadedScene) -> Result<ContactModel, fem::FemError> {
         }
     }
     let slave_body_nodes = (0..mesh.n_nodes()).filter(|&n| in_slave[n]).collect();
+    let other_body_nodes = (0..mesh.n_nodes()).filter(|&n| !in_slave[n]).collect();
     let enforcement = enforcement_of(&ls.scene.contact[0]).map_err(|(k, v, e)| {
         fem::FemError::InvalidParameter {
             name: format!("contact[0].{k}"),
@@ -864,6 +871,7 @@ pub fn contact_model(ls: &LoadedScene) -> Result<ContactModel, fem::FemError> {
         support_nodes,
         timings,
         slave_body_nodes,
+        other_body_nodes,
     })
 }
 
@@ -897,21 +905,36 @@ impl ContactModel {
         // load: the resultant of the contact pressure against the load on
         // those bodies. (Across the load, the symmetry planes carry the
         // lateral resultant of the pressure of a quarter model.)
-        let mut applied = [0.0; 3];
-        for &n in &self.slave_body_nodes {
-            for d in 0..3 {
-                applied[d] += f[3 * n + d];
+        let applied_on = |nodes: &[usize]| {
+            let mut a = [0.0; 3];
+            for &n in nodes {
+                for d in 0..3 {
+                    a[d] += f[3 * n + d];
+                }
             }
-        }
-        let na = (applied[0].powi(2) + applied[1].powi(2) + applied[2].powi(2)).sqrt();
-        let nn = if na > 0.0 {
+            a
+        };
+        let norm = |a: [f64; 3]| (a[0].powi(2) + a[1].powi(2) + a[2].powi(2)).sqrt();
+        // The slave bodies feel the contact resultant, the others its
+        // opposite: balance whichever side is loaded.
+        let (applied, sign) = {
+            let a = applied_on(&self.slave_body_nodes);
+            if norm(a) > 0.0 {
+                (a, 1.0)
+            } else {
+                (applied_on(&self.other_body_nodes), -1.0)
+            }
+        };
+        let na = norm(applied);
+        let balance = if na > 0.0 {
             ((0..3)
-                .map(|d| (report.contact_force[d] + applied[d]) * applied[d])
+                .map(|d| (sign * report.contact_force[d] + applied[d]) * applied[d])
                 .sum::<f64>()
                 / na)
                 .abs()
+                / na
         } else {
-            0.0
+            f64::NAN
         };
         let half_width_m = match &ls.scene.output.half_width {
             Some(h) => {
@@ -943,7 +966,7 @@ impl ContactModel {
             active_points: report.active_points,
             candidate_points: self.solver.rows().rows.len(),
             max_penetration_m: report.max_penetration_m,
-            force_balance_rel: if na > 0.0 { nn / na } else { nn },
+            force_balance_rel: balance,
             contact_force_n: report.contact_force,
             half_width_m,
             max_pressure_pa: report.pressure.iter().fold(0.0f64, |m, p| m.max(*p)),

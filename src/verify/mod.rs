@@ -1586,7 +1586,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
         }
     }
     writeln!(md, "\n## Hard cases\n")?;
-    writeln!(md, "Asserted by `tests/hard_cases.rs` (small committed meshes, about 2 minutes; `cargo test --release --test hard_cases -- --nocapture` prints the values). What they found when this report was made:\n")?;
+    writeln!(md, "Asserted by `tests/hard_cases.rs` (small committed meshes, about 2 minutes; `cargo test --release --test hard_cases -- --nocapture` prints the values). What they found when measured at commit `7ae5852` (2026-12-13; not re-measured by this report, but every CI test run asserts each finding's bound):\n")?;
     for line in HARD_CASES {
         writeln!(md, "- {line}")?;
     }
