@@ -816,6 +816,25 @@ fn threshold_search_brackets_the_windows() {
             assert!(!threshold::latches(&base, to + 0.1, 5.9e-3).unwrap());
         }
     }
+    // Bisection (what the studies use) and trisection refine the same
+    // edges: both end on a bracket of at most the resolution around the
+    // same transition, so their thresholds differ by less than 0.1 g
+    // (exactly: both return the latching end of a bracket <= 0.1 g that
+    // contains the edge), with fewer simulations for bisection.
+    let mut bis = search.clone();
+    bis.points_per_round = Some(1);
+    let mut tri = search.clone();
+    tri.points_per_round = Some(2);
+    let rb = threshold::find_threshold(&bis).unwrap();
+    let rt = threshold::find_threshold(&tri).unwrap();
+    eprintln!(
+        "bisection {:?} ({} sims), trisection {:?} ({} sims)",
+        rb.threshold_g, rb.simulations, rt.threshold_g, rt.simulations
+    );
+    assert_eq!(rb.windows.len(), rt.windows.len());
+    let (tb, tt) = (rb.threshold_g.unwrap(), rt.threshold_g.unwrap());
+    assert!((tb - tt).abs() < 0.1 + 1e-9, "{tb} vs {tt}");
+    assert!(rb.simulations < rt.simulations);
     // Bad search ranges are typed errors.
     search.resolution_g = 20.0;
     assert!(threshold::find_threshold(&search).is_err());
