@@ -1254,11 +1254,18 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
         }
         None
     };
+    // Time ratios of the isotropic meshes against the graded family, for
+    // the summary.
+    let mut iso_ratios: Vec<f64> = Vec::new();
     for &i in iso_idx.iter().chain(&uni_idx) {
         let r = &all[i];
         let e = max_err(r);
+        let is_iso = matches!(r.config.mesh, MeshSpec::Isotropic { .. });
         if let Some(&(ec, tc)) = graded.first() {
             if e >= ec {
+                if is_iso {
+                    iso_ratios.push(r.total_s() / tc);
+                }
                 writeln!(
                     md,
                     "| {} | {} | {:.1} | {:.2e} | the coarsest graded level is already better ({:.2e} in {:.1} s) | {:.1}x |",
@@ -1274,6 +1281,9 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
             }
         }
         let gt = graded_time_at(e);
+        if let (true, Some(t)) = (is_iso, gt) {
+            iso_ratios.push(r.total_s() / t);
+        }
         writeln!(
             md,
             "| {} | {} | {:.1} | {:.2e} | {} | {} |",
@@ -1656,7 +1666,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
                 r.total_s()
             )?;
         }
-        writeln!(sm, "- What the scene needs: plane-quarter's deflection is {} from pair-quarter's at 5 mN (it has no body A and no fixed face), at a third to a half of the time; the full pair equals pair-quarter to the discretisation error (§3) at several times the time and memory; graded extruded meshes beat isotropic ones (4-20x the time for the same or worse error) and uniform ones are unusable (errors of 100s of %).", pct(rel(ref_plane.at(5e-3).map(|e| e.value).unwrap_or(f64::NAN), ref5.value)))?;
+        writeln!(sm, "- What the scene needs: plane-quarter's deflection is {} from pair-quarter's at 5 mN (it has no body A and no fixed face), at a third to a half of the time; the full pair equals pair-quarter to the discretisation error (§3) at several times the time and memory; graded extruded meshes beat isotropic ones ({}) and uniform ones are unusable (errors of 100s of %).", pct(rel(ref_plane.at(5e-3).map(|e| e.value).unwrap_or(f64::NAN), ref5.value)), if iso_ratios.is_empty() { "not solved in this run".to_string() } else { format!("{:.1}-{:.1}x the time for the same or worse error", iso_ratios.iter().cloned().fold(f64::INFINITY, f64::min), iso_ratios.iter().cloned().fold(0.0, f64::max)) })?;
         writeln!(sm, "- The ANSYS-like set-up (uniform 88k TET10, penalty factor 1): {} at 5 mN with our mortar contact ({} with exact enforcement); see §4 for why most of it is specific to a weighted gap on elements wider than the contact zone.", pct(an.extra.first().map(|x| rel(x.deflection_m[1], ref5.value)).unwrap_or(f64::NAN)), pct(mesh_err))?;
         writeln!(sm, "- {} gating checks failed; {} findings exceeded their tolerance (listed at the end).\n", failed.len(), exceeded)?;
         if let Some(pos) = md.find("## 1. Mesh convergence") {
