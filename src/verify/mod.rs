@@ -154,6 +154,16 @@ pub const HARD_CASES: [&str; 8] = [
     "**NaN and Inf**: a NaN force in a scene is refused naming `load[0]`; a NaN or Inf in a load vector given to the contact solver names the phase \"contact load vector\" (fixed: it surfaced only as a failed linear solve before); an Inf E names `material.E`; a NaN node coordinate names the degenerate element; a NaN penalty factor names `penalty_factor`.",
 ];
 
+/// A TET10 configuration (most of the studies).
+fn tet10(scene: SceneKind, mesh: MeshSpec, length_m: f64) -> Config {
+    Config {
+        scene,
+        order: 2,
+        mesh,
+        length_m,
+    }
+}
+
 /// Forces of the convergence study, N.
 pub const CONVERGENCE_FORCES_N: [f64; 3] = [0.5e-3, 5e-3, 10e-3];
 /// Lengths of the length study, m.
@@ -671,41 +681,21 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
     // --------------------------------------------- 3. what the scene needs
     let mut pair_idx = Vec::new();
     for &s in &plan.pair_s {
-        let cfg = Config {
-            scene: SceneKind::Pair,
-            order: 2,
-            mesh: MeshSpec::Graded { s },
-            length_m: a0,
-        };
+        let cfg = tet10(SceneKind::Pair, MeshSpec::Graded { s }, a0);
         pair_idx.push(solve(cfg, &conv_forces, &[], &mut all)?);
     }
     let mut iso_idx = Vec::new();
     for &hc in &plan.iso_hc {
-        let cfg = Config {
-            scene: SceneKind::PairQuarter,
-            order: 2,
-            mesh: MeshSpec::Isotropic { hc },
-            length_m: a0,
-        };
+        let cfg = tet10(SceneKind::PairQuarter, MeshSpec::Isotropic { hc }, a0);
         iso_idx.push(solve(cfg, &conv_forces, &[], &mut all)?);
     }
     let mut uni_idx = Vec::new();
     for &hu in &plan.uniform_hu {
-        let cfg = Config {
-            scene: SceneKind::PairQuarter,
-            order: 2,
-            mesh: MeshSpec::Uniform { hu },
-            length_m: a0,
-        };
+        let cfg = tet10(SceneKind::PairQuarter, MeshSpec::Uniform { hu }, a0);
         uni_idx.push(solve(cfg, &conv_forces, &[], &mut all)?);
     }
     // -------------------------------------------------- 4. the paper's set-up
-    let ansys_cfg = Config {
-        scene: SceneKind::Pair,
-        order: 2,
-        mesh: MeshSpec::Uniform { hu: plan.ansys_hu },
-        length_m: a0,
-    };
+    let ansys_cfg = tet10(SceneKind::Pair, MeshSpec::Uniform { hu: plan.ansys_hu }, a0);
     let ansys_i = solve(ansys_cfg, &conv_forces, &extra_enf, &mut all)?;
 
     // ------------------------------------------------ 5. the length study
@@ -714,12 +704,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
     for &a in &STUDY_LENGTHS_M {
         let mut idx = Vec::new();
         for &s in &plan.length_s {
-            let cfg = Config {
-                scene: SceneKind::PairQuarter,
-                order: 2,
-                mesh: MeshSpec::Graded { s },
-                length_m: a,
-            };
+            let cfg = tet10(SceneKind::PairQuarter, MeshSpec::Graded { s }, a);
             idx.push(solve(cfg, &law_forces, &[], &mut all)?);
         }
         let recs: Vec<&Record> = idx.iter().map(|&i| &all[i]).collect();
@@ -733,12 +718,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
     {
         let ss: Vec<f64> = plan.tet10_s[plan.tet10_s.len().saturating_sub(3)..].to_vec();
         for s in ss {
-            let cfg = Config {
-                scene: SceneKind::PairQuarter,
-                order: 2,
-                mesh: MeshSpec::Graded { s },
-                length_m: a0,
-            };
+            let cfg = tet10(SceneKind::PairQuarter, MeshSpec::Graded { s }, a0);
             default_len_idx.push(solve(cfg, &law_forces, &[], &mut all)?);
         }
     }
