@@ -44,7 +44,8 @@ pub struct BenchArgs {
 /// The mesh of the Fig. 9 benchmark: the cheapest pair-quarter
 /// configuration of docs/verification.md that reaches 0.1% error at 0.5, 5
 /// and 10 mN against the plateau reference (§2, "0.1% on the pair"): the
-/// plateau mesh h_c = 28 nm, g = 0.25.
+/// plateau mesh h_c = 28 nm, g = 0.25 (max error 5.5e-4; with the
+/// reference's own U added, 0.1% holds at 5 and 10 mN, not at 0.5 mN).
 pub const FIG9_MESH: &str = "plateau:28:0.25";
 
 /// Parses `plateau:HC_NM:G` or `graded:S`.

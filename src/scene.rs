@@ -665,7 +665,9 @@ pub struct ContactResult {
     /// bodies, ê the direction of their applied load; when the slave
     /// bodies carry no load (e.g. the slave surface is on the fixed body),
     /// the same balance on the other bodies, which feel the opposite
-    /// contact resultant; NaN when neither side is loaded (nothing to
+    /// contact resultant (meaningful for two-body scenes: a third, supported
+    /// body among the others would add its reactions); NaN when neither
+    /// side is loaded (nothing to
     /// balance against).
     pub force_balance_rel: f64,
     /// Contact resultant on the slave side, N (model, not scaled by the symmetry factor).

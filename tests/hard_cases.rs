@@ -467,7 +467,8 @@ fn non_matching_contact_surfaces() {
         // With A (the fixed body) as slave the balance is taken on body B,
         // the loaded one (it read 0 before, whatever the solution).
         // Tolerance: the active-set solve meets its rows to round-off of
-        // the 1e-3 N load (measured 2e-12 and 9e-14).
+        // the 1.25 mN quarter-model load (measured 2e-12 and 9e-14); 1e-8
+        // leaves room for the condensed solve's residual.
         assert!(r.summary.force_balance_rel <= 1e-8);
         assert!(r.report.pressure.iter().all(|p| *p >= 0.0));
         ds.push(d);

@@ -835,7 +835,11 @@ fn threshold_search_brackets_the_windows() {
     let (tb, tt) = (rb.threshold_g.unwrap(), rt.threshold_g.unwrap());
     assert!((tb - tt).abs() < 0.1 + 1e-9, "{tb} vs {tt}");
     assert!(rb.simulations < rt.simulations);
-    // Bad search ranges are typed errors.
+    // Bad search settings are typed errors naming the parameter.
+    let mut zero = search.clone();
+    zero.points_per_round = Some(0);
+    let e = threshold::find_threshold(&zero).unwrap_err();
+    assert!(e.to_string().contains("points_per_round"), "{e}");
     search.resolution_g = 20.0;
     assert!(threshold::find_threshold(&search).is_err());
 }

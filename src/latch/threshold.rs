@@ -38,6 +38,7 @@ pub struct ThresholdSearch {
     /// the fastest wall time for a single search; studies that run several
     /// searches in parallel use 1 (bisection), which needs the fewest
     /// simulations (log2 instead of k·log_(k+1) of the bracket ratio).
+    /// 1 to 8.
     pub points_per_round: Option<usize>,
 }
 
@@ -108,6 +109,15 @@ fn validate(s: &ThresholdSearch) -> Result<()> {
     }
     if !(s.resolution_g.is_finite() && s.resolution_g > 0.0 && s.resolution_g <= s.step_g) {
         return bad("resolution_g (g)", s.resolution_g, "> 0 and <= step_g");
+    }
+    if let Some(k) = s.points_per_round {
+        if !(1..=8).contains(&k) {
+            return bad(
+                "points_per_round",
+                k as f64,
+                "1 to 8 (or None: one per thread)",
+            );
+        }
     }
     Ok(())
 }

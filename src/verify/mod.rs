@@ -310,8 +310,10 @@ pub fn reference_of(recs: &[&Record], source: &str) -> Option<Reference> {
 /// value is the g-refined solve (g is the larger of the two remaining
 /// errors in docs/verification/plateau.md); U is the sum of the two last
 /// changes |δ(h_c fine) − δ(base)| + |δ(g fine) − δ(base)|, i.e. each
-/// remaining error taken as at most its last change (true for a rate of at
-/// least 2 at the h_c ratio 1.4 and of at least 1 at the g ratio 2). A
+/// remaining error taken as its last change (what a geometric sequence
+/// leaves at rate 2 in h_c for the ratio 1.4, 1.04 times the change, and
+/// at rate 1 in g for the ratio 2, exactly the change; a slower rate would
+/// leave more, and the levels are too few to measure it). A
 /// bound read off the levels, not a Richardson fit: the plateau levels
 /// are not self-similar (h_c and g are refined separately, to keep the
 /// DOFs affordable).
@@ -599,18 +601,15 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
     // ------------------------------------------------ 1b. plateau meshes
     let mut plateau_idx: BTreeMap<String, Vec<usize>> = BTreeMap::new();
     let mut plateau_refs: BTreeMap<String, Reference> = BTreeMap::new();
-    for scene in [SceneKind::PairQuarter, SceneKind::PlaneQuarter] {
-        if plan.plateau.is_empty() {
-            break;
-        }
+    let plateau_scenes: &[SceneKind] = if plan.plateau.is_empty() {
+        &[]
+    } else {
+        &[SceneKind::PairQuarter, SceneKind::PlaneQuarter]
+    };
+    for &scene in plateau_scenes {
         let mut idx = Vec::new();
         for &(hc, g) in &plan.plateau {
-            let cfg = Config {
-                scene,
-                order: 2,
-                mesh: MeshSpec::Plateau { hc, g },
-                length_m: a0,
-            };
+            let cfg = tet10(scene, MeshSpec::Plateau { hc, g }, a0);
             idx.push(solve(cfg, &conv_forces, &[], &mut all)?);
         }
         let find = |(hc, g): (f64, f64)| {
@@ -935,8 +934,32 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
     }
 
     // ---- 2. speed against error
+    let rel_u =
+        |r: &Reference| -> Vec<f64> { r.extrapolation.iter().map(|e| e.error / e.value).collect() };
+    let (pu, gu): (Vec<f64>, Vec<f64>) = (
+        plateau_refs.values().flat_map(rel_u).collect(),
+        plateau_refs
+            .keys()
+            .flat_map(|k| rel_u(&refs[&key(k, "TET10")]))
+            .collect(),
+    );
+    let span = |v: &[f64]| {
+        (
+            v.iter().cloned().fold(f64::INFINITY, f64::min),
+            v.iter().cloned().fold(0.0, f64::max),
+        )
+    };
+    let plateau_u_text = if plateau_refs.is_empty() {
+        "the graded family's least-squares fit of §1 (this run has no plateau meshes)".to_string()
+    } else {
+        let ((p0, p1), (g0, g1)) = (span(&pu), span(&gu));
+        format!(
+            "the plateau bound of §1b (relative U {:.1e} to {:.1e}, against {:.1e} to {:.1e} for the graded fit)",
+            p0, p1, g0, g1
+        )
+    };
     writeln!(md, "\n## 2. Speed against error\n")?;
-    writeln!(md, "Each configuration solves 0.5, 5 and 10 mN with one factorisation. Phases (s): meshing (gmsh, `scripts/mesh.sh custom`; measured when the cached mesh was made, possibly in an earlier run), read (mesh and scene), assembly (checks, pattern, stiffness, contact rows), analysis (METIS ordering, symbolic), factorisation (numeric Cholesky of K̂), contact (active-set iterations of the three loads: the columns K̂⁻¹Gᵀ of newly active rows, the dense condensed solves and the recoveries; fem's contact solver does not time these apart, the count of linear solves is given). Error: the largest |δ − δ∞|/δ∞ over the three forces against the TET10 reference of the same scene (pair, isotropic and uniform meshes against `pair-quarter`): {}. [speed_error.csv]({prefix}speed_error.csv), [error_time.svg]({prefix}error_time.svg), [error_dofs.svg]({prefix}error_dofs.svg).\n", if plateau_refs.is_empty() { "the graded family's least-squares fit of §1 (this run has no plateau meshes)" } else { "the plateau bound of §1b, whose uncertainty (0.01-0.05%) is ten times below the graded fit's" })?;
+    writeln!(md, "Each configuration solves 0.5, 5 and 10 mN with one factorisation. Phases (s): meshing (gmsh, `scripts/mesh.sh custom`; measured when the cached mesh was made, possibly in an earlier run), read (mesh and scene), assembly (checks, pattern, stiffness, contact rows), analysis (METIS ordering, symbolic), factorisation (numeric Cholesky of K̂), contact (active-set iterations of the three loads: the columns K̂⁻¹Gᵀ of newly active rows, the dense condensed solves and the recoveries; fem's contact solver does not time these apart, the count of linear solves is given). Error: the largest |δ − δ∞|/δ∞ over the three forces against the TET10 reference of the same scene (pair, isotropic and uniform meshes against `pair-quarter`): {}. [speed_error.csv]({prefix}speed_error.csv), [error_time.svg]({prefix}error_time.svg), [error_dofs.svg]({prefix}error_dofs.svg).\n", plateau_u_text)?;
     writeln!(md, "| configuration | free DOFs | nnz(L) | memory (GB) | mesh | read | assembly | analysis | factorisation | contact (solves) | total (s) | max error |")?;
     writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|")?;
     let mut speed_csv = String::from("label,scene,element,mesh,free_dofs,factor_nnz,peak_rss_bytes,meshing_s,read_s,assembly_s,analysis_s,factorisation_s,contact_s,solves,total_s,error_5mN_rel,max_error_rel\n");
