@@ -20,6 +20,14 @@ pub const DEFAULT_LENGTH_M: f64 = 22.8e-6;
 /// 10 mN (b = 355 nm, the largest half-width of the studies at a = 22.8 µm).
 pub const PLATEAU_RADIUS_M: f64 = 0.4e-6;
 
+/// Contact-line element size h_c of the graded family at s = 1, m (scaled
+/// by s at other levels).
+pub const GRADED_HC_M: f64 = 7e-9;
+
+/// Size-growth slope g of the graded family at s = 1 (h = h_c + g·d, d the
+/// distance from the contact line; scaled by s at other levels).
+pub const GRADED_SLOPE: f64 = 0.25;
+
 /// Which scene.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum SceneKind {
@@ -137,8 +145,8 @@ impl Config {
                 // thickness at mid-length grows like sqrt(a), not like a.
                 let nz = (18.0 / s * (a / DEFAULT_LENGTH_M).sqrt()).round().max(2.0);
                 p.extend([
-                    ("hc", 7e-9 * s),
-                    ("g", 0.25 * s),
+                    ("hc", GRADED_HC_M * s),
+                    ("g", GRADED_SLOPE * s),
                     ("hf", 5e-6 * s),
                     ("nz", nz),
                     ("zratio", 8.0),
