@@ -935,6 +935,14 @@ impl TabulatedLaw {
         f0 + (f1 - f0) * (deflection_m - d0) / (d1 - d0)
     }
 
+    /// Tangent dF/dδ, N/m: the slope of the segment containing δ (the
+    /// law is piecewise linear; at a node, the segment above it).
+    pub fn tangent(&self, deflection_m: f64) -> f64 {
+        let i = self.segment(deflection_m.max(0.0));
+        let (d0, d1) = (self.deflection_m[i], self.deflection_m[i + 1]);
+        (self.force_n[i + 1] - self.force_n[i]) / (d1 - d0)
+    }
+
     /// Stored energy ∫₀^δ F dδ', J (exact for the piecewise-linear law).
     pub fn energy(&self, deflection_m: f64) -> f64 {
         if deflection_m <= 0.0 {
@@ -1033,6 +1041,21 @@ impl ContactLaw {
             }
             Self::PuttockThwaite(pt) => pt.energy_saturating(deflection_m),
             Self::Tabulated(t) => t.energy(deflection_m),
+        }
+    }
+
+    /// Tangent stiffness dF/dδ, N/m, at deformation δ (m); 0 for δ ≤ 0.
+    pub fn tangent(&self, deflection_m: f64) -> f64 {
+        if deflection_m <= 0.0 {
+            return 0.0;
+        }
+        match self {
+            Self::Linear { stiffness_n_per_m } => *stiffness_n_per_m,
+            Self::PuttockThwaite(pt) => {
+                let f = self.force(deflection_m);
+                pt.tangent_stiffness(f).unwrap_or(0.0)
+            }
+            Self::Tabulated(t) => t.tangent(deflection_m),
         }
     }
 

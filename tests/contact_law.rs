@@ -256,15 +256,19 @@ fn bad_parameters_are_typed_errors() {
     assert!(ContactLaw::linear(-5.0).is_err());
 }
 
+/// A synthetic FEM-like table (force N, deflection m) sampled from Eq. (3)
+/// at the Fig. 9 forces.
+fn synthetic_table(pt: &PuttockThwaite) -> Vec<(f64, f64)> {
+    [0.1e-3, 0.5e-3, 1e-3, 2e-3, 3e-3, 5e-3, 7.5e-3, 10e-3]
+        .iter()
+        .map(|&f| (f, pt.deflection(f).unwrap()))
+        .collect()
+}
+
 #[test]
 fn tabulated_law_interpolates_integrates_and_reads_csv() {
     let pt = PuttockThwaite::new(silicon(), R, A).unwrap();
-    // A synthetic FEM-like table sampled from Eq. (3) at the Fig. 9 forces.
-    let forces = [0.1e-3, 0.5e-3, 1e-3, 2e-3, 3e-3, 5e-3, 7.5e-3, 10e-3];
-    let pairs: Vec<(f64, f64)> = forces
-        .iter()
-        .map(|&f| (f, pt.deflection(f).unwrap()))
-        .collect();
+    let pairs = synthetic_table(&pt);
     let table = TabulatedLaw::from_pairs(&pairs, "synthetic").unwrap();
     assert_eq!(table.forces_n()[0], 0.0);
     for &(f, d) in &pairs {
@@ -321,4 +325,38 @@ fn tabulated_law_interpolates_integrates_and_reads_csv() {
         .to_string()
         .contains("abc"));
     assert!(TabulatedLaw::from_csv(&dir.path().join("missing.csv")).is_err());
+}
+
+/// Goal: `ContactLaw::tangent` (used by the quasi-static latch balance) is
+/// dF/dδ for each law: k_c for the linear law, the inverse compliance of
+/// Eq. (3) at F(δ), the segment slope of a table; zero without contact.
+#[test]
+fn contact_law_tangent_is_the_force_derivative() {
+    let pt = PuttockThwaite::new(silicon(), R, A).unwrap();
+    let pairs = synthetic_table(&pt);
+    let laws = [
+        ContactLaw::paper_linear(),
+        ContactLaw::PuttockThwaite(pt),
+        ContactLaw::Tabulated(TabulatedLaw::from_pairs(&pairs, "synthetic").unwrap()),
+    ];
+    for law in &laws {
+        assert_eq!(law.tangent(0.0), 0.0);
+        assert_eq!(law.tangent(-1e-9), 0.0);
+        for &f in &[1.5e-3, 4e-3, 8e-3] {
+            let d = pt.deflection(f).unwrap();
+            // Central difference, h = 1e-5 δ, at forces between table nodes
+            // (so both points lie in one segment, the nodes being >= 10% of
+            // δ apart), truncation ~1e-10 relative for
+            // Eq. (3) (see `tangent_matches_finite_difference`), round-off
+            // ~eps/1e-5 = 2e-11: tolerance 1e-7.
+            let h = 1e-5 * d;
+            let fd = (law.force(d + h) - law.force(d - h)) / (2.0 * h);
+            assert!(
+                rel(law.tangent(d), fd) < 1e-7,
+                "{}: {:e} vs {fd:e} at {d:e} m",
+                law.kind(),
+                law.tangent(d)
+            );
+        }
+    }
 }

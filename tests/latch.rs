@@ -13,8 +13,8 @@
 use latchfem::contact_law::{default_puttock_thwaite, ContactLaw, TabulatedLaw};
 use latchfem::latch::rk45::{DenseStep, Direction, OdeSystem, Rk45, Rk45Options, Stop};
 use latchfem::latch::{
-    simulate, threshold, AccelTable, Design, Excitation, InitialState, LatchError, ModelKind,
-    SimulationConfig, STANDARD_GRAVITY_M_S2,
+    simulate, threshold, AccelTable, Design, Excitation, InitialState, LatchError, LatchSlip,
+    ModelKind, SimulationConfig, STANDARD_GRAVITY_M_S2,
 };
 
 // ---------------------------------------------------------------------------
@@ -950,4 +950,129 @@ fn simulate_command_writes_its_outputs() {
     .unwrap();
     let e = latchfem::latch::cli::run(bad.cmd).unwrap_err();
     assert!(e.to_string().contains("nonsense"), "{e}");
+}
+
+// ---------------------------------------------------------------------------
+// 3. The quasi-static latch slip (what the threshold searches use)
+// ---------------------------------------------------------------------------
+
+/// Goal: `LatchSlip::QuasiStatic` neglects the latch's inertia only while
+/// it creeps at the friction limit, driven slowly compared with its
+/// contact-spring period; the threshold searches and sweeps use it. It must
+/// find the same latching thresholds as the paper's inertial equations. The
+/// tolerance is the searches' resolution: each search returns the latching
+/// end of a bracket of at most 0.1 g around the edge, so two searches of
+/// the same edge differ by less than 0.1 g whenever the two models put the
+/// edge within the same bracket or the next one. Cases: both designs,
+/// friction 0.1 and 0.5, the nonlinear Eq. (3) law, and damping (the case
+/// whose simultaneous mass and latch stops exposed a round-off hazard in
+/// the first version).
+#[test]
+fn quasi_static_latch_reproduces_inertial_thresholds() {
+    let pt = ContactLaw::PuttockThwaite(default_puttock_thwaite().unwrap());
+    // (design, mu, zeta, law, scan range in g)
+    type Case = (u32, f64, f64, ContactLaw, (f64, f64));
+    let cases: Vec<Case> = vec![
+        (2, 0.1, 0.0, ContactLaw::paper_linear(), (60.0, 120.0)),
+        (2, 0.5, 0.0, ContactLaw::paper_linear(), (100.0, 160.0)),
+        (1, 0.1, 0.0, pt, (10.0, 60.0)),
+        (2, 0.1, 0.05, ContactLaw::paper_linear(), (60.0, 120.0)),
+    ];
+    for (n, mu, zeta, law, (lo, hi)) in cases {
+        let thresholds: Vec<_> = [LatchSlip::Inertial, LatchSlip::QuasiStatic]
+            .into_iter()
+            .map(|slip| {
+                let mut base = config(n, 0.0, mu);
+                base.params.damping_ratio = zeta;
+                base.contact = law.clone();
+                base.integrator = threshold::search_integrator();
+                base.latch_slip = slip;
+                let mut search = threshold::ThresholdSearch::new(base, 5.9e-3);
+                (
+                    search.min_g,
+                    search.max_g,
+                    search.step_g,
+                    search.resolution_g,
+                ) = (lo, hi, 10.0, 0.1);
+                search.points_per_round = Some(1);
+                threshold::find_threshold(&search).unwrap()
+            })
+            .collect();
+        let (ti, tq) = (&thresholds[0], &thresholds[1]);
+        eprintln!(
+            "design {n}, mu {mu}, zeta {zeta}, {}: inertial {:?} ({} sims), quasi-static {:?} ({} sims)",
+            law.kind(),
+            ti.threshold_g,
+            ti.simulations,
+            tq.threshold_g,
+            tq.simulations
+        );
+        assert_eq!(ti.windows.len(), tq.windows.len());
+        let (a, b) = (ti.threshold_g.unwrap(), tq.threshold_g.unwrap());
+        assert!(
+            (a - b).abs() < 0.1 + 1e-9,
+            "inertial {a} g, quasi-static {b} g"
+        );
+    }
+}
+
+/// Goal: on a near-threshold run (design 2, 88.5 g, 0.1 g below the edge;
+/// the mass slides on the latch for about 4 ms) the quasi-static latch
+/// takes over at least once, the energy balance still closes (the latch
+/// kinetic energy it hands back on release is booked and negligible), the
+/// impact and its bounce are untouched (the latch keeps its inertia there),
+/// the sliding agrees with the inertial model, and it needs far fewer steps
+/// (step counts are deterministic; wall time is left to `latch bench`).
+#[test]
+fn quasi_static_latch_keeps_the_balance_and_saves_steps() {
+    let run = |slip| {
+        let mut cfg = config(2, 88.5, 0.1);
+        cfg.integrator = threshold::search_integrator();
+        cfg.sample_interval_s = Some(1e-6);
+        cfg.latch_slip = slip;
+        simulate(&cfg).unwrap().summary
+    };
+    let (i, q) = (run(LatchSlip::Inertial), run(LatchSlip::QuasiStatic));
+    eprintln!(
+        "inertial: {} steps, {} events, friction work {:e} J, residual {:e} J of {:e} J; quasi-static: {} steps, {} events, {} phases, friction work {:e} J, residual {:e} J, released {:e} J",
+        i.steps, i.events, i.friction_work_j, i.max_energy_residual_j, i.energy_scale_j,
+        q.steps, q.events, q.quasi_static_phases, q.friction_work_j, q.max_energy_residual_j,
+        q.quasi_static_release_j
+    );
+    assert!(!i.latched && !q.latched);
+    assert_eq!(i.quasi_static_phases, 0);
+    assert!(q.quasi_static_phases >= 1);
+    // The balance residual is integration error (the inertial run shows
+    // 2e-7 of the energy scale at rtol 1e-7); the quasi-static phases add
+    // none by construction (no latch kinetic energy while creeping, the
+    // released kinetic energy is booked): bound 1e-6.
+    for s in [&i, &q] {
+        assert!(s.max_energy_residual_j < 1e-6 * s.energy_scale_j);
+    }
+    // What the creep leaves out and hands back on release is the latches'
+    // kinetic energy m·v² at creep speeds (mm/s to cm/s, m = 5.5e-11 kg):
+    // at most ~1e-14 J against the 1.75e-8 J scale (measured 2.9e-7 of it);
+    // bound 1e-6.
+    assert!(q.quasi_static_release_j >= 0.0);
+    assert!(q.quasi_static_release_j < 1e-6 * q.energy_scale_j);
+    // The impact happens before any creep: its bounce is the same to
+    // round-off of the event times (1e-9 relative).
+    let rel = |a: f64, b: f64| ((a - b) / b).abs();
+    assert!(
+        rel(
+            q.first_bounce_amplitude_m.unwrap(),
+            i.first_bounce_amplitude_m.unwrap()
+        ) < 1e-9
+    );
+    assert!(
+        rel(
+            q.first_bounce_duration_s.unwrap(),
+            i.first_bounce_duration_s.unwrap()
+        ) < 1e-9
+    );
+    // The friction work sums over 4 ms of sliding; the creep drops a
+    // contact-force ripple below half the deformation that averages out
+    // for the linear law: measured 5e-4 relative; bound 1e-3.
+    assert!(rel(q.friction_work_j, i.friction_work_j) < 1e-3);
+    assert!(q.steps * 2 < i.steps, "{} vs {} steps", q.steps, i.steps);
 }

@@ -3,7 +3,7 @@
 
 use super::error::LatchError;
 use super::excitation::{AccelTable, Excitation};
-use super::model::{simulate, IntegratorSettings, ModelKind, SimulationConfig};
+use super::model::{simulate, IntegratorSettings, LatchSlip, ModelKind, SimulationConfig};
 use super::output;
 use super::params::{scaling, Design, LatchParams};
 use super::study::{self, StudyOptions};
@@ -36,6 +36,9 @@ pub enum LatchCommand {
 #[derive(Debug, Clone, clap::Args)]
 pub struct ModelArgs {
     /// Table 1 design preset (1 or 2).
+    /// Latch motion while sliding at the friction limit: `inertial` (the paper's equations; default of `simulate`) or `quasi-static` (latch inertia neglected while it creeps from rest, where valid; default of `threshold` and `sweep`, whose thresholds it reproduces to the 0.1 g resolution; docs/latch.md §7).
+    #[arg(long, value_enum)]
+    pub latch_slip: Option<LatchSlipArg>,
     #[arg(long, default_value_t = 2)]
     pub design: u32,
     /// Friction coefficient mu (Table 1 runs use 0.1).
@@ -136,6 +139,32 @@ pub fn parse_contact(
             Path::new(&s[6..]),
         )?)),
         other => Err(LatchError::UnknownContactLaw(other.to_string())),
+    }
+}
+
+/// `--latch-slip` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LatchSlipArg {
+    /// The paper's equations (latch inertia kept).
+    Inertial,
+    /// Quasi-static latch while it creeps at the friction limit.
+    QuasiStatic,
+}
+
+impl From<LatchSlipArg> for LatchSlip {
+    fn from(a: LatchSlipArg) -> Self {
+        match a {
+            LatchSlipArg::Inertial => LatchSlip::Inertial,
+            LatchSlipArg::QuasiStatic => LatchSlip::QuasiStatic,
+        }
+    }
+}
+
+/// Name of a latch-slip model as the CLI spells it.
+fn slip_name(s: LatchSlip) -> &'static str {
+    match s {
+        LatchSlip::Inertial => "inertial",
+        LatchSlip::QuasiStatic => "quasi-static",
     }
 }
 
@@ -240,6 +269,9 @@ pub struct SweepArgs {
     /// Fewer points per study (for a quick look).
     #[arg(long)]
     pub quick: bool,
+    /// Latch motion while sliding at the friction limit (see `latch simulate --help`).
+    #[arg(long, value_enum, default_value = "quasi-static")]
+    pub latch_slip: LatchSlipArg,
     /// Output directory.
     #[arg(long, default_value = "out/latch/sweep")]
     pub out: PathBuf,
@@ -293,6 +325,7 @@ pub fn simulate_config(a: &SimulateArgs) -> anyhow::Result<SimulationConfig> {
     }
     cfg.sample_interval_s = Some(a.sample_us * 1e-6);
     cfg.integrator = a.integrator.apply(cfg.integrator);
+    cfg.latch_slip = a.model.latch_slip.unwrap_or(LatchSlipArg::Inertial).into();
     Ok(cfg)
 }
 
@@ -345,6 +378,11 @@ fn cmd_threshold(a: &ThresholdArgs) -> anyhow::Result<ThresholdResult> {
     let law = a.model.contact_law()?;
     let mut base = SimulationConfig::new(params, law, Excitation::None, ModelKind::TwoDof);
     base.integrator = a.integrator.apply(search_integrator());
+    base.latch_slip = a
+        .model
+        .latch_slip
+        .unwrap_or(LatchSlipArg::QuasiStatic)
+        .into();
     let mut s = ThresholdSearch::new(base, a.duration_ms * 1e-3);
     s.min_g = a.min_g;
     s.max_g = a.max_g;
@@ -353,10 +391,11 @@ fn cmd_threshold(a: &ThresholdArgs) -> anyhow::Result<ThresholdResult> {
     let t0 = Instant::now();
     let r = find_threshold(&s)?;
     println!(
-        "latch threshold: design {}, mu = {}, {} contact",
+        "latch threshold: design {}, mu = {}, {} contact, {} latch slip",
         a.model.design,
         params.friction,
-        s.base.contact.kind()
+        s.base.contact.kind(),
+        slip_name(s.base.latch_slip)
     );
     print_threshold(&r);
     println!("  wall time {:.2} s", t0.elapsed().as_secs_f64());
@@ -452,7 +491,14 @@ fn cmd_sweep(a: &SweepArgs) -> anyhow::Result<()> {
         );
     }
     output::create_dir(&a.out)?;
-    let opts = StudyOptions::default();
+    let opts = StudyOptions {
+        latch_slip: a.latch_slip.into(),
+        ..StudyOptions::default()
+    };
+    println!(
+        "latch sweep: thresholds with the {} latch slip",
+        slip_name(opts.latch_slip)
+    );
     let run = |name: &str| all || a.study == name;
     let timed = |name: &str, f: &dyn Fn() -> anyhow::Result<()>| -> anyhow::Result<()> {
         let t0 = Instant::now();
@@ -900,24 +946,44 @@ fn cmd_bench(a: &BenchArgs) -> anyhow::Result<()> {
         ModelKind::TwoDof,
     );
     base.integrator = search_integrator();
-    let t0 = Instant::now();
-    let r = find_threshold(&ThresholdSearch::new(base, 5.9e-3))?;
+    // Baseline and default in the same run: the inertial latch (the
+    // paper's equations) against the quasi-static slip the commands use.
+    let mut times = Vec::new();
+    for slip in [LatchSlip::Inertial, LatchSlip::QuasiStatic] {
+        base.latch_slip = slip;
+        let t0 = Instant::now();
+        let r = find_threshold(&ThresholdSearch::new(base.clone(), 5.9e-3))?;
+        let dt = t0.elapsed().as_secs_f64();
+        times.push(dt);
+        println!(
+            "  threshold search, design 2 (5-300 g by 5 g, 0.1 g edges), {} latch slip: {:.2} s, {} simulations, threshold {}",
+            slip_name(slip),
+            dt,
+            r.simulations,
+            r.threshold_g.map_or("none".into(), |t| format!("{t:.1} g"))
+        );
+    }
     println!(
-        "  threshold search, design 2 (5-300 g by 5 g, 0.1 g edges): {:.2} s, {} simulations, threshold {}",
-        t0.elapsed().as_secs_f64(),
-        r.simulations,
-        r.threshold_g.map_or("none".into(), |t| format!("{t:.1} g"))
+        "  quasi-static / inertial threshold-search time: {:.2}",
+        times[1] / times[0]
     );
     if !a.skip_sweeps {
-        let args = SweepArgs {
-            study: "all".into(),
-            contact_table: None,
-            quick: false,
-            out: a.out.clone(),
+        let sweep = |study: &str, slip: LatchSlipArg| -> anyhow::Result<f64> {
+            let args = SweepArgs {
+                study: study.into(),
+                contact_table: None,
+                quick: false,
+                latch_slip: slip,
+                out: a.out.clone(),
+            };
+            let t0 = Instant::now();
+            cmd_sweep(&args)?;
+            Ok(t0.elapsed().as_secs_f64())
         };
-        let t0 = Instant::now();
-        cmd_sweep(&args)?;
-        println!("  all sweeps: {:.1} s", t0.elapsed().as_secs_f64());
+        let inertial = sweep("friction", LatchSlipArg::Inertial)?;
+        let all = sweep("all", LatchSlipArg::QuasiStatic)?;
+        println!("  friction sweep with the inertial latch (baseline): {inertial:.1} s");
+        println!("  all sweeps (quasi-static latch slip): {all:.1} s");
     }
     Ok(())
 }

@@ -38,6 +38,17 @@ pub enum LatchError {
     /// The integrator failed.
     #[error("time integration failed: {0}")]
     Integration(#[from] IntegrationError),
+    /// One simulation of a threshold search failed.
+    #[error("simulation of a {amplitude_g} g, {duration_s:e} s half-sine failed: {source}")]
+    SearchRun {
+        /// Pulse amplitude, g.
+        amplitude_g: f64,
+        /// Pulse duration, s.
+        duration_s: f64,
+        /// What failed.
+        #[source]
+        source: Box<LatchError>,
+    },
     /// File output failed.
     #[error("{what}: {source}")]
     Io {

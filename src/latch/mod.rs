@@ -22,7 +22,7 @@ pub mod threshold;
 pub use error::{LatchError, Result};
 pub use excitation::{AccelTable, Excitation};
 pub use model::{
-    simulate, InitialState, IntegratorSettings, ModelKind, Sample, Simulation, SimulationConfig,
-    Summary,
+    simulate, InitialState, IntegratorSettings, LatchSlip, ModelKind, Sample, Simulation,
+    SimulationConfig, Summary,
 };
 pub use params::{Design, DesignGeometry, LatchParams, STANDARD_GRAVITY_M_S2};

@@ -81,7 +81,9 @@ const EV_PULSE: usize = 3;
 const EV_VX: usize = 4;
 const EV_VY: usize = 5;
 const EV_REACH: usize = 6;
-const NEVENTS: usize = 7;
+/// The quasi-static latch's validity margin falls through zero.
+const EV_CREEP: usize = 7;
+const NEVENTS: usize = 8;
 
 /// Which model to integrate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -146,6 +148,43 @@ impl Default for IntegratorSettings {
     }
 }
 
+/// How the latch moves while it slides on the mass at the friction limit
+/// (2-DOF model, in contact).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+pub enum LatchSlip {
+    /// The paper's equations as they are: the latch keeps its inertia m, so
+    /// it rings on the contact spring (√(k_c/m)/2π ≈ 16 MHz for design 2)
+    /// and, at low sliding speed, creeps by stick-slip, one half-period slip
+    /// at a time.
+    #[default]
+    #[serde(rename = "inertial")]
+    Inertial,
+    /// Once the latch starts to slide from rest (a stuck latch whose force
+    /// exceeds static friction), its inertia is neglected until it stops,
+    /// loses contact or is released: x follows the quasi-static balance
+    /// −k_L x + N (cos θ − s μ sin θ) = 0 (s the sliding direction), the
+    /// limit of the inertial model when the mass drives it slowly compared
+    /// with the contact-spring period. This removes the contact ringing and
+    /// the stick-slip chatter (and their ~ns steps) but nothing the mass
+    /// feels at the ms scale; see `docs/latch.md` §7 for what it changes.
+    #[serde(rename = "quasi-static")]
+    QuasiStatic,
+}
+
+/// Relaxation rate of the quasi-static latch balance, 1/s: ẋ carries a
+/// term −λ g/g_x that pulls a drifting balance residual g back to zero
+/// with time constant 1/λ = 1 µs (the search integrator's largest step;
+/// far below the ms of the motion, far above the 60 ns contact period).
+const CREEP_RELAXATION_PER_S: f64 = 1e6;
+
+/// Largest ratio of the left-out ripple amplitude v_b/ω to the contact
+/// deformation δ for which the latch may be quasi-static (see
+/// `LatchSystem::creep_margin`): 0.5, so the inertial ripple would keep
+/// the contact closed with a factor 2 to spare. Thresholds computed with
+/// it agree with the inertial model to the 0.1 g search resolution
+/// (`tests/latch.rs`).
+const CREEP_RIPPLE_RATIO: f64 = 0.5;
+
 /// Everything a simulation needs.
 #[derive(Debug, Clone)]
 pub struct SimulationConfig {
@@ -167,6 +206,8 @@ pub struct SimulationConfig {
     pub sample_interval_s: Option<f64>,
     /// Stop as soon as the mass passes y0 (threshold searches).
     pub stop_when_latched: bool,
+    /// Latch motion while sliding at the friction limit.
+    pub latch_slip: LatchSlip,
 }
 
 impl SimulationConfig {
@@ -192,6 +233,7 @@ impl SimulationConfig {
             integrator: IntegratorSettings::default(),
             sample_interval_s: Some(0.1e-6),
             stop_when_latched: false,
+            latch_slip: LatchSlip::Inertial,
         }
     }
 }
@@ -283,6 +325,13 @@ pub struct Summary {
     pub excitation_work_j: f64,
     /// Contact energy discarded at decoupling, J (≥ 0).
     pub decoupling_loss_j: f64,
+    /// Latch motion model while sliding at the friction limit.
+    pub latch_slip: LatchSlip,
+    /// Quasi-static latch sliding phases ([`LatchSlip::QuasiStatic`]).
+    pub quasi_static_phases: usize,
+    /// Kinetic energy given to quasi-static latches when released (contact
+    /// lost or mass passed), J (≥ 0; booked in the energy balance).
+    pub quasi_static_release_j: f64,
     /// Largest |E − E₀ − W| over accepted steps, J.
     pub max_energy_residual_j: f64,
     /// Energy scale for the residual: max(E), J.
@@ -332,18 +381,22 @@ enum Friction {
     Slip(f64),
     /// Stuck (velocity held at 0): friction balances the other forces.
     Stick,
+    /// Sliding with sign `s` at the friction limit with the inertia
+    /// neglected ([`LatchSlip::QuasiStatic`], latch only): friction =
+    /// −s·F_max, the velocity follows from the force balance.
+    Creep(f64),
 }
 
 impl Friction {
     fn sign(self) -> f64 {
         match self {
-            Friction::Slip(s) => s,
+            Friction::Slip(s) | Friction::Creep(s) => s,
             Friction::Stick => 0.0,
         }
     }
     fn force(self, f_other: f64, f_max: f64) -> f64 {
         match self {
-            Friction::Slip(s) => -s * f_max,
+            Friction::Slip(s) | Friction::Creep(s) => -s * f_max,
             Friction::Stick => (-f_other).clamp(-f_max, f_max),
         }
     }
@@ -390,6 +443,8 @@ struct LatchSystem<'a> {
     in_contact: bool,
     mode_m: Friction,
     mode_l: Friction,
+    /// Quasi-static latch sliding allowed ([`LatchSlip::QuasiStatic`]).
+    quasi_static: bool,
     damping: f64,
     reach: f64,
     pulse_end: f64,
@@ -580,7 +635,12 @@ impl LatchSystem<'_> {
             Phase::Approach => match self.kind {
                 ModelKind::TwoDof => {
                     let k = self.kin_now(s);
-                    mass + p.latch_mass_kg * vx * vx
+                    // A quasi-static (creeping) latch carries no kinetic energy.
+                    let kinetic = match (self.mode_l, self.in_contact) {
+                        (Friction::Creep(_), true) => 0.0,
+                        _ => p.latch_mass_kg * vx * vx,
+                    };
+                    mass + kinetic
                         + p.latch_stiffness_n_per_m * x * x
                         + 2.0 * self.law.energy(k.delta)
                 }
@@ -602,7 +662,11 @@ impl LatchSystem<'_> {
                     ModelKind::TwoDof => k.delta > 0.0,
                     ModelKind::OneDof => k.normal > 0.0,
                 };
-                (k.x, k.vx, k.delta, k.normal, contact, 0.0)
+                let vx = match self.kind {
+                    ModelKind::TwoDof => self.latch_velocity(s),
+                    ModelKind::OneDof => k.vx,
+                };
+                (k.x, vx, k.delta, k.normal, contact, 0.0)
             }
         };
         Sample {
@@ -630,6 +694,85 @@ impl LatchSystem<'_> {
             return None;
         }
         Some(x - ((4.0 * r * r - dy * dy).sqrt() - r - self.p.offset_m))
+    }
+
+    /// Quasi-static latch balance for sliding sign `sg` at state `st`:
+    /// g(x, y) = −k_L x + N(δ)(cos θ − sg·μ sin θ) (N), its derivative
+    /// g_x (N/m) and the latch velocity that keeps it at zero,
+    /// ẋ = −(g_y ẏ + λ g)/g_x (m/s), λ = [`CREEP_RELAXATION_PER_S`]. With
+    /// ∂δ/∂x = −cos θ, ∂δ/∂y = sin θ and q = D(cos θ − sg·μ sin θ) =
+    /// dx − sg·μ·dy: g_x = −k_L − N' cos θ q/D + N(1/D − q dx/D³),
+    /// g_y = N' sin θ q/D + N(sg·μ/D + q dy/D³).
+    fn creep_balance(&self, st: &[f64], sg: f64) -> (f64, f64, f64) {
+        let p = self.p;
+        let r = p.radius_m;
+        let dy = p.travel_m - st[Y];
+        let dx = r + p.offset_m + st[X];
+        let d = (dy * dy + dx * dx).sqrt();
+        let delta = 2.0 * r - d;
+        let (n, nt) = (self.law.force(delta), self.law.tangent(delta));
+        let mu = sg * p.friction;
+        let q = dx - mu * dy;
+        let d3 = d * d * d;
+        let g = -p.latch_stiffness_n_per_m * st[X] + n * q / d;
+        let g_x = -p.latch_stiffness_n_per_m - nt * (dx / d) * q / d + n * (1.0 / d - q * dx / d3);
+        let g_y = nt * (dy / d) * q / d + n * (mu / d + q * dy / d3);
+        let v = -(g_y * st[VY] + CREEP_RELAXATION_PER_S * g) / g_x;
+        (g, g_x, v)
+    }
+
+    /// Latch velocity, m/s: the quasi-static one while creeping in
+    /// contact, else the state's.
+    fn latch_velocity(&self, st: &[f64]) -> f64 {
+        match self.mode_l {
+            Friction::Creep(sg) if self.in_contact && self.phase == Phase::Approach => {
+                self.creep_balance(st, sg).2
+            }
+            _ => st[VX],
+        }
+    }
+
+    /// Validity margin of the quasi-static latch for sliding sign `sg`,
+    /// m: ε·δ − |v_b|/ω with ε = [`CREEP_RIPPLE_RATIO`]. An inertial latch
+    /// whose balance point moves at v_b oscillates about it with amplitude
+    /// up to v_b/ω (ω² = |g_x|/m, the contact-spring mode; the amplitude
+    /// left by a release from rest); the quasi-static latch is the mean of
+    /// that motion. While the margin is positive the ripple it leaves out
+    /// cannot open the contact, and for a linear law the mean force of a
+    /// ripple that keeps contact is the quasi-static force. At an impact
+    /// (δ ≈ 0, v_b ≈ the mass speed) the margin is negative and the latch
+    /// keeps its inertia, so the bounces are unchanged.
+    fn creep_margin(&self, st: &[f64], sg: f64) -> f64 {
+        let (_, g_x, v) = self.creep_balance(st, sg);
+        let omega = (g_x.abs() / self.p.latch_mass_kg).sqrt();
+        let delta = self.kin_now(st).delta;
+        let m = CREEP_RIPPLE_RATIO * delta - v.abs() / omega;
+        if m.is_finite() {
+            m
+        } else {
+            -1.0
+        }
+    }
+
+    /// Whether a latch starting to slide from rest with sign `sg` is
+    /// treated as quasi-static: the drive is slow enough (positive
+    /// margin), the balance velocity points the way it slides, and the
+    /// latch already sits at the friction limit (|g| ≤ 1e-3 of the friction
+    /// force; a latch released with a force excess, or one whose friction
+    /// reverses, would jump to a new balance, which needs its inertia).
+    fn creep_admissible(&self, st: &[f64], sg: f64) -> bool {
+        if !self.quasi_static {
+            return false;
+        }
+        let (g, _, v) = self.creep_balance(st, sg);
+        let f = self.forces_for_latch(st);
+        v * sg >= 0.0 && g.abs() <= 1e-3 * f && self.creep_margin(st, sg) > 0.0
+    }
+
+    /// Latch friction force magnitude μN sin θ at a state, N.
+    fn forces_for_latch(&self, st: &[f64]) -> f64 {
+        let k = self.kin_now(st);
+        self.p.friction * k.normal * k.sin
     }
 
     /// Sets both friction modes from the velocities at a contact onset.
@@ -672,8 +815,15 @@ impl OdeSystem for LatchSystem<'_> {
                 match self.kind {
                     ModelKind::TwoDof => {
                         let ff_l = mode_l.force(f.other_l, f.max_l);
-                        ds[VX] = (f.other_l + ff_l) / p.latch_mass_kg;
-                        ds[WF] = ff_m * vy + 2.0 * ff_l * vx;
+                        if let (Friction::Creep(sg), true) = (mode_l, self.in_contact) {
+                            let v = self.creep_balance(s, sg).2;
+                            ds[X] = v;
+                            ds[VX] = 0.0;
+                            ds[WF] = ff_m * vy + 2.0 * ff_l * v;
+                        } else {
+                            ds[VX] = (f.other_l + ff_l) / p.latch_mass_kg;
+                            ds[WF] = ff_m * vy + 2.0 * ff_l * vx;
+                        }
                     }
                     ModelKind::OneDof => {
                         ds[X] = 0.0;
@@ -735,6 +885,7 @@ impl OdeSystem for LatchSystem<'_> {
                     let gl = match (self.kind, self.mode_l, f) {
                         (ModelKind::OneDof, _, _) => 1.0,
                         (_, Friction::Stick, Some(f)) => f.other_l.abs() - f.max_l,
+                        (_, Friction::Creep(sg), _) => self.creep_balance(s, sg).2,
                         _ => vx,
                     };
                     (gm, gl)
@@ -743,6 +894,10 @@ impl OdeSystem for LatchSystem<'_> {
                 };
                 g[EV_VY] = gm;
                 g[EV_VX] = gl;
+                g[EV_CREEP] = match self.mode_l {
+                    Friction::Creep(sg) if self.in_contact => self.creep_margin(s, sg),
+                    _ => 1.0,
+                };
             }
             Phase::PostLatch => {
                 g[EV_CONTACT] = p.travel_m - y;
@@ -751,6 +906,7 @@ impl OdeSystem for LatchSystem<'_> {
                 g[EV_VX] = 1.0;
                 g[EV_VY] = 1.0;
                 g[EV_REACH] = 1.0;
+                g[EV_CREEP] = 1.0;
             }
         }
     }
@@ -758,15 +914,15 @@ impl OdeSystem for LatchSystem<'_> {
     fn event_direction(&self, i: usize) -> Direction {
         let slip_dir = |m: Friction| match m {
             // Velocity of sign s reaching zero; stick ends when |F| exceeds F_max.
-            Friction::Slip(s) if s > 0.0 => Direction::Falling,
-            Friction::Slip(_) => Direction::Rising,
+            Friction::Slip(s) | Friction::Creep(s) if s > 0.0 => Direction::Falling,
+            Friction::Slip(_) | Friction::Creep(_) => Direction::Rising,
             Friction::Stick => Direction::Rising,
         };
         match (self.phase, i) {
             (Phase::Approach, EV_PASS) | (Phase::Approach, EV_AUX) | (_, EV_PULSE) => {
                 Direction::Rising
             }
-            (Phase::Approach, EV_REACH) => Direction::Falling,
+            (Phase::Approach, EV_REACH) | (Phase::Approach, EV_CREEP) => Direction::Falling,
             (Phase::Approach, EV_VY) => slip_dir(self.mode_m),
             (Phase::Approach, EV_VX) => slip_dir(self.mode_l),
             _ => Direction::Either,
@@ -783,6 +939,10 @@ struct Recorder {
     max_residual: f64,
     energy_scale: f64,
     decoupling_loss: f64,
+    /// Kinetic energy given back to released quasi-static latches, J.
+    quasi_static_release: f64,
+    /// Number of quasi-static sliding phases started.
+    creep_starts: usize,
     peak_force: f64,
     tracking_gap: bool,
     first_gap_max: Option<f64>,
@@ -809,7 +969,8 @@ impl Recorder {
         }
         if self.diagnostics {
             let e = sys.energy(&self.buf);
-            let w = self.buf[WF] + self.buf[WD] + self.buf[WE] - self.decoupling_loss;
+            let w = self.buf[WF] + self.buf[WD] + self.buf[WE] - self.decoupling_loss
+                + self.quasi_static_release;
             self.max_residual = self.max_residual.max((e - self.e0 - w).abs());
             self.energy_scale = self.energy_scale.max(e.abs());
         }
@@ -926,6 +1087,7 @@ pub fn simulate(cfg: &SimulationConfig) -> Result<Simulation> {
         in_contact: false,
         mode_m: Friction::Slip(1.0),
         mode_l: Friction::Slip(1.0),
+        quasi_static: cfg.latch_slip == LatchSlip::QuasiStatic && cfg.model == ModelKind::TwoDof,
         damping: p.damping_n_s_per_m(),
         reach: p.contact_reach_m(),
         pulse_end: cfg.excitation.end_s().max(f64::MIN_POSITIVE),
@@ -974,6 +1136,8 @@ pub fn simulate(cfg: &SimulationConfig) -> Result<Simulation> {
         max_residual: 0.0,
         energy_scale: 0.0,
         decoupling_loss: 0.0,
+        quasi_static_release: 0.0,
+        creep_starts: 0,
         peak_force: 0.0,
         tracking_gap: false,
         first_gap_max: None,
@@ -1020,6 +1184,22 @@ pub fn simulate(cfg: &SimulationConfig) -> Result<Simulation> {
         };
         if rec.sample_dt.is_some() {
             rec.history.push(sys.sample(t, &s));
+        }
+        // A creeping latch that loses contact or is passed gets its
+        // quasi-static velocity back as a state (and the kinetic energy
+        // that goes with it, booked so that the energy balance still closes).
+        let creeping = matches!(sys.mode_l, Friction::Creep(_))
+            && sys.in_contact
+            && sys.phase == Phase::Approach;
+        let releases = matches!(
+            (index, direction),
+            (EV_PASS, _) | (EV_CONTACT, Direction::Falling) | (EV_CREEP, _)
+        );
+        if creeping && releases {
+            let v = sys.latch_velocity(&s);
+            s[VX] = v;
+            rec.quasi_static_release += p.latch_mass_kg * v * v;
+            sys.mode_l = Friction::Slip(if v >= 0.0 { 1.0 } else { -1.0 });
         }
         match (sys.phase, index) {
             (Phase::Approach, EV_CONTACT) => {
@@ -1092,7 +1272,7 @@ pub fn simulate(cfg: &SimulationConfig) -> Result<Simulation> {
             }
             (Phase::Approach, EV_VY) => {
                 sys.mode_m = match sys.mode_m {
-                    Friction::Slip(_) => {
+                    Friction::Slip(_) | Friction::Creep(_) => {
                         s[VY] = 0.0;
                         sys.mode_m = Friction::Stick;
                         let f = sys.forces(t, &s);
@@ -1107,12 +1287,26 @@ pub fn simulate(cfg: &SimulationConfig) -> Result<Simulation> {
             (Phase::Approach, EV_VX) => {
                 let f = sys.forces(t, &s);
                 sys.mode_l = match sys.mode_l {
-                    Friction::Slip(_) => {
+                    // A creeping latch that comes to rest sits at the
+                    // friction limit: it sticks (round-off in the balance
+                    // must not decide a slip that its inertia cannot start).
+                    Friction::Creep(_) if f.other_l.abs() <= f.max_l * (1.0 + 1e-6) => {
+                        s[VX] = 0.0;
+                        Friction::Stick
+                    }
+                    Friction::Slip(_) | Friction::Creep(_) => {
                         s[VX] = 0.0;
                         Friction::after_zero_velocity(f.other_l, f.max_l)
                     }
                     Friction::Stick => Friction::Slip(f.other_l.signum()),
                 };
+                // Sliding from rest: quasi-static if the drive is slow.
+                if let Friction::Slip(sg) = sys.mode_l {
+                    if sys.creep_admissible(&s, sg) {
+                        sys.mode_l = Friction::Creep(sg);
+                        rec.creep_starts += 1;
+                    }
+                }
             }
             (Phase::PostLatch, EV_PASS) if direction == Direction::Rising => {
                 frame_impacts.push(t);
@@ -1164,6 +1358,9 @@ pub fn simulate(cfg: &SimulationConfig) -> Result<Simulation> {
         damping_work_j: s[WD],
         excitation_work_j: s[WE],
         decoupling_loss_j: rec.decoupling_loss,
+        latch_slip: cfg.latch_slip,
+        quasi_static_phases: rec.creep_starts,
+        quasi_static_release_j: rec.quasi_static_release,
         max_energy_residual_j: rec.max_residual,
         energy_scale_j: rec.energy_scale,
         t_end_s: t,

@@ -18,7 +18,7 @@
 use super::error::Result;
 use super::excitation::Excitation;
 use super::model::{
-    simulate, IntegratorSettings, ModelKind, Simulation, SimulationConfig, Summary,
+    simulate, IntegratorSettings, LatchSlip, ModelKind, Simulation, SimulationConfig, Summary,
 };
 use super::params::{scaling, Design, LatchParams};
 use super::threshold::{
@@ -38,17 +38,22 @@ pub struct StudyOptions {
     pub integrator: IntegratorSettings,
     /// Threshold scan: min, max, step, resolution (g).
     pub scan_g: (f64, f64, f64, f64),
+    /// Latch motion while it slides at the friction limit.
+    pub latch_slip: LatchSlip,
 }
 
 impl Default for StudyOptions {
     /// 5.9 ms, the paper's linear k_c, search settings, a 10-250 g scan in
-    /// 10 g steps refined to 0.1 g.
+    /// 10 g steps refined to 0.1 g, and the quasi-static latch slip (it
+    /// reproduces the inertial thresholds to the 0.1 g resolution in
+    /// `tests/latch.rs` at a fraction of the steps).
     fn default() -> Self {
         Self {
             duration_s: 5.9e-3,
             contact: ContactLaw::paper_linear(),
             integrator: search_integrator(),
             scan_g: (10.0, 250.0, 10.0, 0.1),
+            latch_slip: LatchSlip::QuasiStatic,
         }
     }
 }
@@ -62,6 +67,7 @@ impl StudyOptions {
     ) -> SimulationConfig {
         let mut c = SimulationConfig::new(params, contact.clone(), Excitation::None, model);
         c.integrator = self.integrator;
+        c.latch_slip = self.latch_slip;
         c.sample_interval_s = None;
         c
     }

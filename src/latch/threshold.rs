@@ -129,7 +129,14 @@ pub fn latches(base: &SimulationConfig, amplitude_g: f64, duration_s: f64) -> Re
     cfg.t_end_s = default_end_time_s(&cfg.params, &cfg.excitation);
     cfg.sample_interval_s = None;
     cfg.stop_when_latched = true;
-    Ok(simulate(&cfg)?.summary.latched)
+    match simulate(&cfg) {
+        Ok(sim) => Ok(sim.summary.latched),
+        Err(e) => Err(LatchError::SearchRun {
+            amplitude_g,
+            duration_s,
+            source: Box::new(e),
+        }),
+    }
 }
 
 /// Scans and refines; see the module documentation.
