@@ -40,6 +40,8 @@ fn verify_quick_passes_and_writes_the_report() {
     assert!(md.contains("## Checks"));
     assert!(md.contains("## 1. Mesh convergence"));
     assert!(md.contains("## 5. Analytical laws"));
+    assert!(md.contains("## 5b. What the contact law does to latching"));
+    assert!(md.contains("latch.kc_choice.design2.threshold"));
     for f in [
         "convergence.csv",
         "convergence.svg",
@@ -48,6 +50,8 @@ fn verify_quick_passes_and_writes_the_report() {
         "error_dofs.svg",
         "laws.csv",
         "length_study.svg",
+        "sensitivity.csv",
+        "sensitivity.svg",
         "verify.json",
     ] {
         assert!(out.path().join(f).is_file(), "{f} missing");

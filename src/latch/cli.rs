@@ -833,8 +833,16 @@ fn sweep_sensitivity(a: &SweepArgs, opts: &StudyOptions) -> anyhow::Result<()> {
     let md = study::sensitivity_markdown(&rows);
     println!("Contact-stiffness sensitivity (mu = 0.1, 5.9 ms; time to latch and bounce at 1.2 x nominal threshold):");
     print!("{md}");
-    std::fs::write(a.out.join("sensitivity.md"), &md).context("writing sensitivity.md")?;
-    output::write_json(&a.out.join("sensitivity.json"), &rows)?;
+    write_sensitivity(&a.out, &rows)
+}
+
+/// Writes the sensitivity study's files into `dir`: `sensitivity.md` (the
+/// table), `sensitivity.json`, `sensitivity.csv` (SI units in the header)
+/// and `sensitivity.svg` (threshold and first bounce against k_c).
+pub fn write_sensitivity(dir: &Path, rows: &[study::SensitivityRow]) -> anyhow::Result<()> {
+    let md = study::sensitivity_markdown(rows);
+    std::fs::write(dir.join("sensitivity.md"), &md).context("writing sensitivity.md")?;
+    output::write_json(&dir.join("sensitivity.json"), &rows)?;
     let csv: Vec<Vec<f64>> = rows
         .iter()
         .map(|r| {
@@ -852,7 +860,7 @@ fn sweep_sensitivity(a: &SweepArgs, opts: &StudyOptions) -> anyhow::Result<()> {
         })
         .collect();
     output::write_table_csv(
-        &a.out.join("sensitivity.csv"),
+        &dir.join("sensitivity.csv"),
         "design,secant_5mN_N_m,threshold_g,reference_g,first_contact_s,past_latch_s,first_bounce_amplitude_m,first_bounce_duration_s,peak_contact_force_N",
         &csv,
     )?;
@@ -901,7 +909,7 @@ fn sweep_sensitivity(a: &SweepArgs, opts: &StudyOptions) -> anyhow::Result<()> {
                 .collect(),
         ));
     }
-    crate::plot::save_grid(&a.out.join("sensitivity.svg"), &[th, bo], 1, (900, 440))
+    crate::plot::save_grid(&dir.join("sensitivity.svg"), &[th, bo], 1, (900, 440))
         .context("plotting sensitivity.svg")?;
     Ok(())
 }

@@ -277,6 +277,123 @@ impl Reference {
     }
 }
 
+/// §5b: the converged FEM law (the §5 reference at the default length,
+/// tabulated), Eq. (3), the chosen linear k_c and a k_c sweep fed to the
+/// latch model's sensitivity study (`latch::study::sensitivity`, the
+/// threshold searches' settings); table, plot, and gating checks that the
+/// chosen k_c latches like the FEM law.
+fn latch_sensitivity(
+    md: &mut String,
+    checks: &mut Checks,
+    out: &Path,
+    prefix: &str,
+    fem_ref: &Reference,
+    k_c: f64,
+    quick: bool,
+) -> anyhow::Result<()> {
+    use crate::latch::study::{self as lstudy, StudyOptions};
+    let pairs: Vec<(f64, f64)> = fem_ref
+        .forces_n
+        .iter()
+        .zip(&fem_ref.extrapolation)
+        .map(|(f, e)| (*f, e.value))
+        .collect();
+    let fem_law = contact_law::TabulatedLaw::from_pairs(&pairs, "converged FEM of §5")?;
+    let chosen = format!("linear k_c (chosen) = {k_c:.3e}");
+    let mut laws = vec![
+        (chosen.clone(), contact_law::ContactLaw::linear(k_c)?),
+        (
+            "Eq. (3)".to_string(),
+            contact_law::ContactLaw::PuttockThwaite(contact_law::default_puttock_thwaite()?),
+        ),
+        (
+            "table (converged FEM)".to_string(),
+            contact_law::ContactLaw::Tabulated(fem_law),
+        ),
+    ];
+    let kcs: &[f64] = if quick {
+        &[1e5, 1e7]
+    } else {
+        &[1e5, 3e5, 1e6, 3e6, 1e7]
+    };
+    for &k in kcs {
+        laws.push((
+            format!("linear k_c={k:.0e}"),
+            contact_law::ContactLaw::linear(k)?,
+        ));
+    }
+    let opts = StudyOptions::default();
+    let t0 = std::time::Instant::now();
+    let rows = lstudy::sensitivity(&[1, 2], &laws, &opts)?;
+    let secs = t0.elapsed().as_secs_f64();
+    crate::latch::cli::write_sensitivity(out, &rows)?;
+    writeln!(md, "\n## 5b. What the contact law does to latching\n")?;
+    writeln!(md, "The paper's dynamic latch model (`latchfem latch`, docs/latch.md) with each contact law: the chosen linear k_c (`--k-c`), Eq. (3), the converged FEM law of §5 at a = 22.8 µm (pair-quarter TET10 δ∞ at the Fig. 9 forces, piecewise linear through (0, 0)), and a k_c sweep. Per design (Table 1, μ = 0.1, 5.9 ms half-sines): the latching threshold (10-250 g scan, edges to 0.1 g, quasi-static latch slip) and, at 1.2 × the nominal threshold, first contact, time to latch, first bounce and peak contact force. {} threshold searches and {} runs in {secs:.1} s, computed whenever the report is rendered (also with `--reuse`, with the code of the rendering commit). [sensitivity.csv]({prefix}sensitivity.csv), [sensitivity.svg]({prefix}sensitivity.svg).\n", rows.len(), rows.len())?;
+    writeln!(md, "{}", lstudy::sensitivity_markdown(&rows))?;
+    writeln!(
+        md,
+        "![threshold and first bounce against k_c]({prefix}sensitivity.svg)\n"
+    )?;
+    for d in [1u32, 2] {
+        let find = |name: &str| rows.iter().find(|r| r.design == d && r.law == name);
+        let (Some(c), Some(f)) = (find(&chosen), find("table (converged FEM)")) else {
+            anyhow::bail!("sensitivity rows missing for design {d}");
+        };
+        let ths: Vec<f64> = rows
+            .iter()
+            .filter(|r| r.design == d)
+            .filter_map(|r| r.threshold_g)
+            .collect();
+        let spread = ths.iter().cloned().fold(f64::MIN, f64::max)
+            - ths.iter().cloned().fold(f64::MAX, f64::min);
+        writeln!(
+            md,
+            "- design {d}: thresholds of all {} laws within {spread:.1} g; peak force with the chosen k_c / FEM law: {:.3}.",
+            ths.len(),
+            c.peak_contact_force_n / f.peak_contact_force_n
+        )?;
+        let (Some(tc), Some(tf)) = (c.threshold_g, f.threshold_g) else {
+            checks.add(
+                format!("latch.kc_choice.design{d}.threshold"),
+                false,
+                "no threshold".into(),
+                "both latch".into(),
+                "a threshold search found no latching window",
+            );
+            continue;
+        };
+        checks.add(
+            format!("latch.kc_choice.design{d}.threshold"),
+            (tc - tf).abs() <= 0.2 + 1e-9,
+            format!("{:.1} vs {:.1} g", tc, tf),
+            "|Δ| <= 0.2 g".into(),
+            "a contact-stiffness choice is judged by what it does to latching: each threshold is located to 0.1 g, so equal physics can differ by one 0.1 g bracket; a second bracket is a real shift",
+        );
+        let relo = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(a), Some(b)) => ((a - b) / b).abs(),
+            _ => f64::INFINITY,
+        };
+        let dt = relo(c.past_latch_s, f.past_latch_s);
+        checks.add(
+            format!("latch.kc_choice.design{d}.time_to_latch"),
+            dt <= 0.01,
+            format!("{dt:.1e}"),
+            "<= 1%".into(),
+            "time to latch at 1.2 × the nominal threshold; the paper reads it off its plots to about 0.05 ms of 1.4 ms (3%)",
+        );
+        let db = relo(c.first_bounce_amplitude_m, f.first_bounce_amplitude_m);
+        checks.add(
+            format!("latch.kc_choice.design{d}.first_bounce"),
+            db <= 0.05,
+            format!("{db:.1e}"),
+            "<= 5%".into(),
+            "first-bounce amplitude at 1.2 × the nominal threshold; the paper reads it off Fig. 11 to about 0.05 µm of 0.5 µm (10%)",
+        );
+    }
+    writeln!(md)?;
+    Ok(())
+}
+
 /// Extrapolates the deflections of `recs` (one mesh family) per force.
 pub fn reference_of(recs: &[&Record], source: &str) -> Option<Reference> {
     let forces = recs.first()?.forces_n.clone();
@@ -1591,6 +1708,17 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
         srt.iter().map(|x| (x.0 * 1e6, args.k_c)).collect(),
     ));
     lc.save_svg(&out.join("length_study.svg"), (800, 560))?;
+
+    // ---- 5b. what the contact law does to latching
+    latch_sensitivity(
+        &mut md,
+        &mut checks,
+        &out,
+        &prefix,
+        &default_len_ref,
+        args.k_c,
+        plan.quick,
+    )?;
 
     // ---- solves
     checks.add(
