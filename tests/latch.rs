@@ -1076,3 +1076,52 @@ fn quasi_static_latch_keeps_the_balance_and_saves_steps() {
     assert!(rel(q.friction_work_j, i.friction_work_j) < 1e-3);
     assert!(q.steps * 2 < i.steps, "{} vs {} steps", q.steps, i.steps);
 }
+
+/// Goal: the quasi-static latch slip's mode switches (creep start and end,
+/// release on a lost margin, contact loss or passing, stop at rest) never
+/// stall the integrator or produce an invalid result over the parameter
+/// space the sweeps cover: both designs, friction 0 to 0.6, damping 0 to
+/// 0.1, k_c from 1e5 to 1e7 N/m and Eq. (3), full-range scans (5-300 g in
+/// 20 g steps, so that failing runs with several approaches are included,
+/// where the first version stalled). Each search must finish and find a
+/// threshold whose bracket checks out.
+#[test]
+fn quasi_static_latch_is_robust_over_the_sweep_parameters() {
+    let pt = ContactLaw::PuttockThwaite(default_puttock_thwaite().unwrap());
+    let lin = |k: f64| ContactLaw::linear(k).unwrap();
+    // (design, mu, zeta, law)
+    let cases = [
+        (1, 0.0, 0.0, lin(1e7)),
+        (1, 0.6, 0.1, pt.clone()),
+        (1, 0.2, 0.01, lin(1e5)),
+        (2, 0.05, 0.01, lin(1e5)),
+        (2, 0.4, 0.0, pt),
+        (2, 0.6, 0.1, lin(5.57e5)),
+        (2, 0.2, 0.1, lin(1e7)),
+    ];
+    for (n, mu, zeta, law) in cases {
+        let mut base = config(n, 0.0, mu);
+        base.params.damping_ratio = zeta;
+        base.contact = law.clone();
+        base.integrator = threshold::search_integrator();
+        base.latch_slip = LatchSlip::QuasiStatic;
+        let mut search = threshold::ThresholdSearch::new(base.clone(), 5.9e-3);
+        (
+            search.min_g,
+            search.max_g,
+            search.step_g,
+            search.resolution_g,
+        ) = (5.0, 300.0, 20.0, 0.1);
+        search.points_per_round = Some(1);
+        let r = threshold::find_threshold(&search)
+            .unwrap_or_else(|e| panic!("design {n}, mu {mu}, zeta {zeta}, {}: {e}", law.kind()));
+        let th = r.threshold_g.expect("every case latches below 300 g");
+        eprintln!(
+            "design {n}, mu {mu}, zeta {zeta}, {}: threshold {th:.1} g ({} simulations)",
+            law.kind(),
+            r.simulations
+        );
+        assert!(threshold::latches(&base, th, 5.9e-3).unwrap());
+        assert!(!threshold::latches(&base, th - 0.1, 5.9e-3).unwrap());
+    }
+}
