@@ -1125,3 +1125,44 @@ fn quasi_static_latch_is_robust_over_the_sweep_parameters() {
         assert!(!threshold::latches(&base, th - 0.1, 5.9e-3).unwrap());
     }
 }
+
+/// Goal: the runs that broke earlier versions of the quasi-static slip
+/// finish with a bounded number of events (regression cases, each found by
+/// a scan over the sweeps' parameters): a mass and a creeping latch that
+/// stop together (ζ = 0.05, 80 g), a creep that comes to rest with a
+/// round-off force excess (k_c = 1e6, 80 g), a stuck latch whose mass
+/// passes y0 (design 1, 40 g: sin θ < 0 inside the passing step made the
+/// friction capacity negative), and a latch at rest at the friction limit
+/// that crawled through ~1e5 zero-velocity events per second before static
+/// friction got its margin (design 1, μ = 0.6, ζ = 0.1, Eq. (3) at a 1e7
+/// N/m secant, 20 g). Normal runs need at most ~3e4 events; bound 1e5.
+#[test]
+fn quasi_static_latch_regression_runs_finish() {
+    let stiff_pt = latchfem::latch::cli::parse_contact("pt", 1e7, None).unwrap();
+    // (design, g, duration, mu, zeta, law)
+    let cases = [
+        (2, 80.0, 5.9 * 1e-3, 0.1, 0.05, ContactLaw::paper_linear()),
+        (2, 80.0, 5.9e-3, 0.1, 0.0, ContactLaw::linear(1e6).unwrap()),
+        (1, 40.0, 5.9e-3, 0.1, 0.0, ContactLaw::paper_linear()),
+        (1, 20.0, 5.9 * 1e-3, 0.6, 0.1, stiff_pt),
+    ];
+    for (n, g, dur, mu, zeta, law) in cases {
+        let mut p = design(n).params;
+        p.friction = mu;
+        p.damping_ratio = zeta;
+        let exc = Excitation::half_sine_g(g, dur).unwrap();
+        let mut cfg = SimulationConfig::new(p, law, exc, ModelKind::TwoDof);
+        cfg.integrator = threshold::search_integrator();
+        cfg.latch_slip = LatchSlip::QuasiStatic;
+        cfg.sample_interval_s = None;
+        cfg.stop_when_latched = true;
+        let s = simulate(&cfg)
+            .unwrap_or_else(|e| panic!("design {n}, {g} g, mu {mu}, zeta {zeta}: {e}"))
+            .summary;
+        eprintln!(
+            "design {n}, {g} g, mu {mu}, zeta {zeta}: latched {}, {} steps, {} events",
+            s.latched, s.steps, s.events
+        );
+        assert!(s.events < 100_000, "{} events", s.events);
+    }
+}

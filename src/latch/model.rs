@@ -387,6 +387,17 @@ enum Friction {
     Creep(f64),
 }
 
+/// Static friction exceeds kinetic friction by this relative margin: the
+/// paper has one μ, and with exactly equal coefficients a body at rest at
+/// the friction limit is a degenerate case in which round-off (1e-16 of the
+/// forces) and integration noise in a velocity far below its absolute
+/// tolerance decide between sticking and slipping, one zero-velocity event
+/// after another (found on design 1, μ = 0.6, ζ = 0.1, k_c = 1e7 with
+/// Eq. (3): a mass at rest against the latch crawled through 1.7e5 events
+/// per 5 s). 1e-6 is far below any physical knowledge of μ and large
+/// against the round-off of the force balance.
+const STATIC_MARGIN: f64 = 1e-6;
+
 impl Friction {
     fn sign(self) -> f64 {
         match self {
@@ -397,13 +408,17 @@ impl Friction {
     fn force(self, f_other: f64, f_max: f64) -> f64 {
         match self {
             Friction::Slip(s) | Friction::Creep(s) => -s * f_max,
-            Friction::Stick => (-f_other).clamp(-f_max, f_max),
+            Friction::Stick => {
+                let f_static = f_max * (1.0 + STATIC_MARGIN);
+                (-f_other).clamp(-f_static, f_static)
+            }
         }
     }
     /// Mode after the velocity reached 0 (or stick ended): stick if static
-    /// friction can hold the body, else slip along the net other force.
+    /// friction (kinetic × (1 + [`STATIC_MARGIN`])) can hold the body, else
+    /// slip along the net other force.
     fn after_zero_velocity(f_other: f64, f_max: f64) -> Self {
-        if f_other.abs() <= f_max {
+        if f_other.abs() <= f_max * (1.0 + STATIC_MARGIN) {
             Friction::Stick
         } else {
             Friction::Slip(f_other.signum())
@@ -445,6 +460,9 @@ struct LatchSystem<'a> {
     mode_l: Friction,
     /// Quasi-static latch sliding allowed ([`LatchSlip::QuasiStatic`]).
     quasi_static: bool,
+    /// Extra static-friction capacity of a stuck latch, N: the balance
+    /// residual of the creep it stopped from (see the EV_VX handling).
+    stick_extra_l: f64,
     damping: f64,
     reach: f64,
     pulse_end: f64,
@@ -581,7 +599,10 @@ impl LatchSystem<'_> {
             - 2.0 * k.normal * k.sin;
         let max_m = 2.0 * p.friction * k.normal * k.cos;
         let other_l = -p.latch_stiffness_n_per_m * s[X] + k.normal * k.cos;
-        let max_l = p.friction * k.normal * k.sin;
+        // |sin θ|: a magnitude; θ turns negative only inside the step that
+        // overshoots the passing event y = y0, where the continuous
+        // extension must not flip the friction into a driving force.
+        let max_l = p.friction * k.normal * k.sin.abs();
         Forces {
             kin: k,
             other_m,
@@ -772,12 +793,13 @@ impl LatchSystem<'_> {
     /// Latch friction force magnitude μN sin θ at a state, N.
     fn forces_for_latch(&self, st: &[f64]) -> f64 {
         let k = self.kin_now(st);
-        self.p.friction * k.normal * k.sin
+        self.p.friction * k.normal * k.sin.abs()
     }
 
     /// Sets both friction modes from the velocities at a contact onset.
     fn reset_modes(&mut self, t: f64, s: &[f64]) {
         self.in_contact = true;
+        self.stick_extra_l = 0.0;
         // Provisional mass mode: the 1-DOF normal force depends on it.
         self.mode_m = Friction::Slip(if s[VY] >= 0.0 { 1.0 } else { -1.0 });
         let f = self.forces(t, s);
@@ -814,7 +836,11 @@ impl OdeSystem for LatchSystem<'_> {
                 ds[VY] = (f.other_m + ff_m) / p.mass_kg;
                 match self.kind {
                     ModelKind::TwoDof => {
-                        let ff_l = mode_l.force(f.other_l, f.max_l);
+                        let cap = match mode_l {
+                            Friction::Stick => f.max_l + self.stick_extra_l,
+                            _ => f.max_l,
+                        };
+                        let ff_l = mode_l.force(f.other_l, cap);
                         if let (Friction::Creep(sg), true) = (mode_l, self.in_contact) {
                             let v = self.creep_balance(s, sg).2;
                             ds[X] = v;
@@ -879,12 +905,16 @@ impl OdeSystem for LatchSystem<'_> {
                         || (self.kind == ModelKind::TwoDof && self.mode_l == Friction::Stick);
                     let f = if stuck { Some(self.forces(t, s)) } else { None };
                     let gm = match (self.mode_m, f) {
-                        (Friction::Stick, Some(f)) => f.other_m.abs() - f.max_m,
+                        (Friction::Stick, Some(f)) => {
+                            f.other_m.abs() - f.max_m * (1.0 + STATIC_MARGIN)
+                        }
                         _ => vy,
                     };
                     let gl = match (self.kind, self.mode_l, f) {
                         (ModelKind::OneDof, _, _) => 1.0,
-                        (_, Friction::Stick, Some(f)) => f.other_l.abs() - f.max_l,
+                        (_, Friction::Stick, Some(f)) => {
+                            f.other_l.abs() - f.max_l * (1.0 + STATIC_MARGIN) - self.stick_extra_l
+                        }
                         (_, Friction::Creep(sg), _) => self.creep_balance(s, sg).2,
                         _ => vx,
                     };
@@ -1088,6 +1118,7 @@ pub fn simulate(cfg: &SimulationConfig) -> Result<Simulation> {
         mode_m: Friction::Slip(1.0),
         mode_l: Friction::Slip(1.0),
         quasi_static: cfg.latch_slip == LatchSlip::QuasiStatic && cfg.model == ModelKind::TwoDof,
+        stick_extra_l: 0.0,
         damping: p.damping_n_s_per_m(),
         reach: p.contact_reach_m(),
         pulse_end: cfg.excitation.end_s().max(f64::MIN_POSITIVE),
@@ -1286,15 +1317,34 @@ pub fn simulate(cfg: &SimulationConfig) -> Result<Simulation> {
             }
             (Phase::Approach, EV_VX) => {
                 let f = sys.forces(t, &s);
+                sys.stick_extra_l = 0.0;
                 sys.mode_l = match sys.mode_l {
                     // A creeping latch that comes to rest sits at the
-                    // friction limit: it sticks (round-off in the balance
-                    // must not decide a slip that its inertia cannot start).
-                    Friction::Creep(_) if f.other_l.abs() <= f.max_l * (1.0 + 1e-6) => {
+                    // friction limit up to the creep's balance residual (its
+                    // 1 µs relaxation): it sticks, and static friction
+                    // covers that residual, so that neither round-off nor
+                    // the residual decides a slip its inertia cannot start;
+                    // the stick ends when the force excess grows beyond it.
+                    Friction::Creep(_)
+                        if f.other_l.abs() - f.max_l * (1.0 + STATIC_MARGIN)
+                            <= 1e-4 * f.kin.normal =>
+                    {
                         s[VX] = 0.0;
+                        // Capacity: the residual plus a margin, so that the
+                        // stick-end event starts strictly below zero.
+                        let excess = f.other_l.abs() - f.max_l * (1.0 + STATIC_MARGIN);
+                        sys.stick_extra_l = excess.max(0.0) + STATIC_MARGIN * f.max_l;
                         Friction::Stick
                     }
-                    Friction::Slip(_) | Friction::Creep(_) => {
+                    // A residual beyond 1e-4 of the contact force is not
+                    // round-off: near y0 (sin θ -> 0) the friction limit
+                    // vanishes and the balance point turns back; the latch
+                    // slides the way the force pushes it.
+                    Friction::Creep(_) => {
+                        s[VX] = 0.0;
+                        Friction::after_zero_velocity(f.other_l, f.max_l)
+                    }
+                    Friction::Slip(_) => {
                         s[VX] = 0.0;
                         Friction::after_zero_velocity(f.other_l, f.max_l)
                     }
