@@ -160,8 +160,9 @@ pub enum LatchSlip {
     #[serde(rename = "inertial")]
     Inertial,
     /// Once the latch starts to slide from rest (a stuck latch whose force
-    /// exceeds static friction), its inertia is neglected until it stops,
-    /// loses contact or is released: x follows the quasi-static balance
+    /// exceeds static friction) slowly enough (`LatchSystem::creep_margin`),
+    /// its inertia is neglected until it stops, the margin is lost, contact
+    /// is lost or the mass passes: x follows the quasi-static balance
     /// −k_L x + N (cos θ − s μ sin θ) = 0 (s the sliding direction), the
     /// limit of the inertial model when the mass drives it slowly compared
     /// with the contact-spring period. This removes the contact ringing and
