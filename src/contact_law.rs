@@ -1044,7 +1044,8 @@ impl ContactLaw {
         }
     }
 
-    /// Tangent stiffness dF/dδ, N/m, at deformation δ (m); 0 for δ ≤ 0.
+    /// Tangent stiffness dF/dδ, N/m, at deformation δ (m); 0 for δ ≤ 0
+    /// and, for Eq. (3), on its saturated branch beyond δ*.
     pub fn tangent(&self, deflection_m: f64) -> f64 {
         if deflection_m <= 0.0 {
             return 0.0;
@@ -1052,8 +1053,17 @@ impl ContactLaw {
         match self {
             Self::Linear { stiffness_n_per_m } => *stiffness_n_per_m,
             Self::PuttockThwaite(pt) => {
+                // Beyond the maximum deflection δ* the saturated force is
+                // constant (slope 0); at δ* the compliance ln(·) vanishes and
+                // round-off could return ±∞ or a negative slope.
+                if deflection_m >= pt.max_deflection_m() {
+                    return 0.0;
+                }
                 let f = self.force(deflection_m);
-                pt.tangent_stiffness(f).unwrap_or(0.0)
+                match pt.tangent_stiffness(f) {
+                    Ok(k) if k.is_finite() && k >= 0.0 => k,
+                    _ => 0.0,
+                }
             }
             Self::Tabulated(t) => t.tangent(deflection_m),
         }

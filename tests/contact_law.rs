@@ -339,6 +339,12 @@ fn contact_law_tangent_is_the_force_derivative() {
         ContactLaw::PuttockThwaite(pt),
         ContactLaw::Tabulated(TabulatedLaw::from_pairs(&pairs, "synthetic").unwrap()),
     ];
+    // Eq. (3) saturates at its maximum deflection δ*: slope 0 from there on
+    // (and no ±∞ from the vanishing logarithm at δ* itself).
+    let dstar = pt.max_deflection_m();
+    assert_eq!(laws[1].tangent(dstar), 0.0);
+    assert_eq!(laws[1].tangent(1.01 * dstar), 0.0);
+    assert!(laws[1].tangent(0.99 * dstar).is_finite());
     for law in &laws {
         assert_eq!(law.tangent(0.0), 0.0);
         assert_eq!(law.tangent(-1e-9), 0.0);

@@ -331,7 +331,8 @@ pub struct Summary {
     /// Quasi-static latch sliding phases ([`LatchSlip::QuasiStatic`]).
     pub quasi_static_phases: usize,
     /// Kinetic energy given to quasi-static latches when released (contact
-    /// lost or mass passed), J (≥ 0; booked in the energy balance).
+    /// lost, validity margin lost or mass passed), J (≥ 0; booked in the
+    /// energy balance).
     pub quasi_static_release_j: f64,
     /// Largest |E − E₀ − W| over accepted steps, J.
     pub max_energy_residual_j: f64,
@@ -754,6 +755,19 @@ impl LatchSystem<'_> {
         }
     }
 
+    /// Kinetic energy m·v² (both latches) that a creeping latch would
+    /// carry and that [`Self::energy`] leaves out, J (0 when not creeping):
+    /// the early-stop bound must count it, since a release books it back.
+    fn creep_kinetic_energy(&self, st: &[f64]) -> f64 {
+        match self.mode_l {
+            Friction::Creep(_) if self.in_contact && self.phase == Phase::Approach => {
+                let v = self.latch_velocity(st);
+                self.p.latch_mass_kg * v * v
+            }
+            _ => 0.0,
+        }
+    }
+
     /// Validity margin of the quasi-static latch for sliding sign `sg`,
     /// m: ε·δ − |v_b|/ω with ε = [`CREEP_RIPPLE_RATIO`]. An inertial latch
     /// whose balance point moves at v_b oscillates about it with amplitude
@@ -788,7 +802,7 @@ impl LatchSystem<'_> {
         }
         let (g, _, v) = self.creep_balance(st, sg);
         let f = self.forces_for_latch(st);
-        v * sg >= 0.0 && g.abs() <= 1e-3 * f && self.creep_margin(st, sg) > 0.0
+        v * sg > 0.0 && g.abs() <= 1e-3 * f && self.creep_margin(st, sg) > 0.0
     }
 
     /// Latch friction force magnitude μN sin θ at a state, N.
@@ -1371,7 +1385,8 @@ pub fn simulate(cfg: &SimulationConfig) -> Result<Simulation> {
         if cfg.stop_when_latched
             && sys.phase == Phase::Approach
             && t >= cfg.excitation.end_s()
-            && sys.energy(&s) < 0.5 * p.spring_stiffness_n_per_m * p.travel_m * p.travel_m
+            && sys.energy(&s) + sys.creep_kinetic_energy(&s)
+                < 0.5 * p.spring_stiffness_n_per_m * p.travel_m * p.travel_m
         {
             stopped_early = true;
             break;
