@@ -840,6 +840,21 @@ fn threshold_search_brackets_the_windows() {
     zero.points_per_round = Some(0);
     let e = threshold::find_threshold(&zero).unwrap_err();
     assert!(e.to_string().contains("points_per_round"), "{e}");
+    // A run that fails inside a search names its pulse, with the cause as
+    // the error's source (here a nonsensical tolerance, refused by the run).
+    let mut bad_run = search.clone();
+    bad_run.base.integrator.rtol = 2.0;
+    match threshold::find_threshold(&bad_run).unwrap_err() {
+        LatchError::SearchRun {
+            amplitude_g,
+            source,
+            ..
+        } => {
+            assert!((60.0..=120.0).contains(&amplitude_g), "{amplitude_g}");
+            assert!(source.to_string().contains("rtol"), "{source}");
+        }
+        e => panic!("expected a SearchRun error, got {e}"),
+    }
     search.resolution_g = 20.0;
     assert!(threshold::find_threshold(&search).is_err());
 }
@@ -1042,12 +1057,14 @@ fn quasi_static_latch_keeps_the_balance_and_saves_steps() {
     assert!(!i.latched && !q.latched);
     assert_eq!(i.quasi_static_phases, 0);
     assert!(q.quasi_static_phases >= 1);
-    // The balance residual is integration error (the inertial run shows
-    // 2e-7 of the energy scale at rtol 1e-7); the quasi-static phases add
-    // none by construction (no latch kinetic energy while creeping, the
-    // released kinetic energy is booked): bound 1e-6.
+    // The balance residual is integration error (measured 7.3e-7 of the
+    // energy scale for the inertial run and 7.1e-7 with the quasi-static
+    // phases at rtol 1e-7: they add none by construction, no latch kinetic
+    // energy while creeping and the released kinetic energy booked). Bound
+    // 2e-6: the residual is a sum of local errors of ~rtol over some 1e5
+    // steps that mostly cancel; 1e-6 left under 30% headroom.
     for s in [&i, &q] {
-        assert!(s.max_energy_residual_j < 1e-6 * s.energy_scale_j);
+        assert!(s.max_energy_residual_j < 2e-6 * s.energy_scale_j);
     }
     // What the creep leaves out and hands back on release is the latches'
     // kinetic energy m·v² at creep speeds (mm/s to cm/s, m = 5.5e-11 kg):
@@ -1072,7 +1089,7 @@ fn quasi_static_latch_keeps_the_balance_and_saves_steps() {
     );
     // The friction work sums over 4 ms of sliding; the creep drops a
     // contact-force ripple below half the deformation that averages out
-    // for the linear law: measured 5e-4 relative; bound 1e-3.
+    // for the linear law: measured 4e-4 to 5e-4 relative; bound 1e-3.
     assert!(rel(q.friction_work_j, i.friction_work_j) < 1e-3);
     assert!(q.steps * 2 < i.steps, "{} vs {} steps", q.steps, i.steps);
 }

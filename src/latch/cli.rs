@@ -36,11 +36,11 @@ pub enum LatchCommand {
 #[derive(Debug, Clone, clap::Args)]
 pub struct ModelArgs {
     /// Table 1 design preset (1 or 2).
+    #[arg(long, default_value_t = 2)]
+    pub design: u32,
     /// Latch motion while sliding at the friction limit: `inertial` (the paper's equations; default of `simulate`) or `quasi-static` (latch inertia neglected while it creeps from rest, where valid; default of `threshold` and `sweep`, whose thresholds it reproduces to the 0.1 g resolution; docs/latch.md §7).
     #[arg(long, value_enum)]
     pub latch_slip: Option<LatchSlipArg>,
-    #[arg(long, default_value_t = 2)]
-    pub design: u32,
     /// Friction coefficient mu (Table 1 runs use 0.1).
     #[arg(long)]
     pub mu: Option<f64>,

@@ -39,7 +39,9 @@ pub enum LatchError {
     #[error("time integration failed: {0}")]
     Integration(#[from] IntegrationError),
     /// One simulation of a threshold search failed.
-    #[error("simulation of a {amplitude_g} g, {duration_s:e} s half-sine failed: {source}")]
+    /// The cause is the `source` (printed by error-chain reporters such as
+    /// anyhow's, so it is not repeated in this message).
+    #[error("simulation of a {amplitude_g} g, {duration_s:e} s half-sine failed")]
     SearchRun {
         /// Pulse amplitude, g.
         amplitude_g: f64,
