@@ -21,6 +21,9 @@
 // the line itself, so the contact edge at d = b sits in elements of about
 // hc + g*b; dc > 0 keeps h = hc over a plateau d < dc that holds the whole
 // contact patch (the "plateau" family of docs/verification/plateau.md).
+// hci > 0 adds an inner tier: h(d) = min(hf, hci + g * max(0, d - dci),
+// hc + g * max(0, d - dc)), a finer plateau hci < hc up to dci < dc for the
+// smallest patches (the "tiered" meshes of docs/verification.md §1b).
 // Set every value below from the command line with -setnumber.
 
 DefineConstant[
@@ -32,6 +35,8 @@ DefineConstant[
   wc     = {6e-6,   Name "Parameters/05contact patch half-width w_c"},
   hc     = {7e-9,   Name "Parameters/06size at contact h_c"},
   dc     = {0,      Name "Parameters/06bsize plateau radius d_c"},
+  hci    = {0,      Name "Parameters/06cinner plateau size (0: none)"},
+  dci    = {0,      Name "Parameters/06dinner plateau radius"},
   hf     = {5e-6,   Name "Parameters/07far size h_f"},
   g      = {0.25,   Name "Parameters/08size growth g"},
   nz     = {18,     Name "Parameters/09layers (per half length)"},
@@ -49,6 +54,10 @@ If (wc <= 0 || wc >= r)
 EndIf
 If (dc < 0 || dc >= wc)
   Error("halfcyl.geo: need 0 <= dc < wc (got dc = %g, wc = %g)", dc, wc);
+  Exit;
+EndIf
+If (hci < 0 || (hci > 0 && (hci >= hc || dci <= 0 || dci >= dc)))
+  Error("halfcyl.geo: an inner plateau needs 0 < hci < hc and 0 < dci < dc (got hci = %g, hc = %g, dci = %g, dc = %g)", hci, hc, dci, dc);
   Exit;
 EndIf
 If (scene == 3 && mode != 0)
@@ -256,7 +265,9 @@ Field[1] = MathEval;
 If (mode == 2)
   Field[1].F = Sprintf("%.9g", hu);
 Else
-  If (dc > 0)
+  If (hci > 0)
+    Field[1].F = Sprintf("Min(%.9g, Min(%.9g + %.9g * Max(0, Sqrt(x^2 + y^2) - %.9g), %.9g + %.9g * Max(0, Sqrt(x^2 + y^2) - %.9g)))", hf, hci, g, dci, hc, g, dc);
+  ElseIf (dc > 0)
     Field[1].F = Sprintf("Min(%.9g, %.9g + %.9g * Max(0, Sqrt(x^2 + y^2) - %.9g))", hf, hc, g, dc);
   Else
     Field[1].F = Sprintf("Min(%.9g, %.9g + %.9g * Sqrt(x^2 + y^2))", hf, hc, g);

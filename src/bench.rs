@@ -48,7 +48,7 @@ pub struct BenchArgs {
 /// reference's own U added, 0.1% holds at 5 and 10 mN, not at 0.5 mN).
 pub const FIG9_MESH: &str = "plateau:28:0.25";
 
-/// Parses `plateau:HC_NM:G` or `graded:S`.
+/// Parses `plateau:HC_NM:G`, `tiered:HCI_NM:HC_NM:G` or `graded:S`.
 pub fn parse_fig9_mesh(s: &str) -> Result<crate::verify::study::MeshSpec, String> {
     use crate::verify::study::MeshSpec;
     let parts: Vec<&str> = s.split(':').collect();
@@ -62,12 +62,26 @@ pub fn parse_fig9_mesh(s: &str) -> Result<crate::verify::study::MeshSpec, String
         ["plateau", hc, g] => Ok(MeshSpec::Plateau {
             hc: num(hc, "HC_NM")? * 1e-9,
             g: num(g, "G")?,
+            dc: crate::verify::study::PLATEAU_RADIUS_M,
         }),
+        ["tiered", hci, hc, g] => {
+            let (hci, hc) = (num(hci, "HCI_NM")?, num(hc, "HC_NM")?);
+            if hci >= hc {
+                return Err(format!(
+                    "--fig9-mesh `{s}`: the inner size HCI_NM must be below HC_NM"
+                ));
+            }
+            Ok(MeshSpec::Tiered {
+                hci: hci * 1e-9,
+                hc: hc * 1e-9,
+                g: num(g, "G")?,
+            })
+        }
         ["graded", sc] => Ok(MeshSpec::Graded {
             s: num(sc, "S")?,
         }),
         _ => Err(format!(
-            "--fig9-mesh `{s}`: expected `plateau:HC_NM:G` (e.g. plateau:28:0.25) or `graded:S` (e.g. graded:1)"
+            "--fig9-mesh `{s}`: expected `plateau:HC_NM:G` (e.g. plateau:28:0.25), `tiered:HCI_NM:HC_NM:G` (e.g. tiered:12.6:28:0.25) or `graded:S` (e.g. graded:1)"
         )),
     }
 }

@@ -179,9 +179,20 @@ struct Plan {
     /// Plateau meshes (h_c m, g) of pair-quarter and plane-quarter TET10,
     /// coarse to fine; empty in the quick run.
     plateau: Vec<(f64, f64)>,
-    /// The plateau reference: base level, the base with h_c refined, the
-    /// base with g refined (members of `plateau`).
-    plateau_ref: [(f64, f64); 3],
+    /// The plateau reference: the base's coarser h_c neighbour, the base
+    /// level, the base with h_c refined, the base with g refined (members
+    /// of `plateau`).
+    plateau_ref: [(f64, f64); 4],
+    /// The 0.5 mN reference meshes (h_c m, g), plateau radius
+    /// [`study::SMALL_PLATEAU_RADIUS_M`], solved at 0.5 mN only; empty in
+    /// the quick run.
+    plateau_small: Vec<(f64, f64)>,
+    /// Their reference levels, as `plateau_ref`.
+    plateau_small_ref: [(f64, f64); 4],
+    /// Tiered meshes (inner h_c m, outer h_c m, g) of pair-quarter and
+    /// plane-quarter TET10, solved at the three forces (§2); empty in the
+    /// quick run.
+    tiered: Vec<(f64, f64, f64)>,
     uniform_hu: Vec<f64>,
     ansys_hu: f64,
     penalty_s: f64,
@@ -202,7 +213,10 @@ impl Plan {
                 pair_s: vec![4.0],
                 iso_hc: vec![],
                 plateau: vec![],
-                plateau_ref: [(0.0, 0.0); 3],
+                plateau_ref: [(0.0, 0.0); 4],
+                plateau_small: vec![],
+                plateau_small_ref: [(0.0, 0.0); 4],
+                tiered: vec![],
                 uniform_hu: vec![4e-6],
                 ansys_hu: 4e-6,
                 penalty_s: 2.52,
@@ -224,7 +238,21 @@ impl Plan {
                     (20e-9, 0.25),
                     (28e-9, 0.125),
                 ],
-                plateau_ref: [(28e-9, 0.25), (20e-9, 0.25), (28e-9, 0.125)],
+                plateau_ref: [(40e-9, 0.25), (28e-9, 0.25), (20e-9, 0.25), (28e-9, 0.125)],
+                // h_c and d_c of the 5 mN base scaled by sqrt(0.1), with b.
+                plateau_small: vec![
+                    (12.6e-9, 0.25),
+                    (8.9e-9, 0.25),
+                    (6.3e-9, 0.25),
+                    (8.9e-9, 0.125),
+                ],
+                plateau_small_ref: [
+                    (12.6e-9, 0.25),
+                    (8.9e-9, 0.25),
+                    (6.3e-9, 0.25),
+                    (8.9e-9, 0.125),
+                ],
+                tiered: vec![(12.6e-9, 40e-9, 0.25), (12.6e-9, 28e-9, 0.25)],
                 uniform_hu: vec![3e-6, 1.83e-6],
                 ansys_hu: 1.83e-6,
                 penalty_s: 1.0,
@@ -422,20 +450,32 @@ pub fn reference_of(recs: &[&Record], source: &str) -> Option<Reference> {
     })
 }
 
-/// The plateau reference from three solves at one force: the base mesh,
-/// the base with h_c refined and the base with the growth g refined. The
-/// value is the g-refined solve (g is the larger of the two remaining
-/// errors in docs/verification/plateau.md); U is the sum of the two last
-/// changes |δ(h_c fine) − δ(base)| + |δ(g fine) − δ(base)|, i.e. each
-/// remaining error taken as its last change (what a geometric sequence
-/// leaves at rate 2 in h_c for the ratio 1.4, 1.04 times the change, and
-/// at rate 1 in g for the ratio 2, exactly the change; a slower rate would
-/// leave more, and the levels are too few to measure it). A
-/// bound read off the levels, not a Richardson fit: the plateau levels
+/// The plateau reference from four solves at one force: the base mesh,
+/// its coarser and finer h_c neighbours, and the base with the growth g
+/// refined. The value is the g-refined solve (g is the larger of the two
+/// remaining errors at 5 and 10 mN in docs/verification/plateau.md). U
+/// adds the h_c part and the g part:
+///
+/// - h_c, when the three h_c levels converge monotonically: the last
+///   change |δ(h_c fine) − δ(base)| (what a geometric sequence leaves at
+///   rate 2 for the ratio 1.4 is 1.04 times the change); when they
+///   oscillate, the larger of the two changes around the base (the
+///   scatter band, since no rate can be read off);
+/// - g: the last change |δ(g fine) − δ(base)| (exactly what rate 1 leaves
+///   for the ratio 2; a slower rate would leave more, and one g change
+///   cannot measure it).
+///
+/// A bound read off the levels, not a Richardson fit: the plateau levels
 /// are not self-similar (h_c and g are refined separately, to keep the
 /// DOFs affordable).
-pub fn plateau_estimate(base: f64, hc_fine: f64, g_fine: f64) -> (f64, f64) {
-    (g_fine, (hc_fine - base).abs() + (g_fine - base).abs())
+pub fn plateau_estimate(hc_coarse: f64, base: f64, hc_fine: f64, g_fine: f64) -> (f64, f64) {
+    let (dc, df) = (base - hc_coarse, hc_fine - base);
+    let u_hc = if dc * df >= 0.0 {
+        df.abs()
+    } else {
+        dc.abs().max(df.abs())
+    };
+    (g_fine, u_hc + (g_fine - base).abs())
 }
 
 /// Small-strain diagnostic for a line contact of two identical cylinders at
@@ -517,6 +557,28 @@ fn command_output(cmd: &str, args: &[&str]) -> String {
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b) / b
+}
+
+/// "h_c = 40, 28, 20 nm at g = 0.25; g = 0.125 at 28 nm" for the four
+/// levels of a plateau reference (coarser h_c, base, finer h_c, g refined).
+fn levels_text(l: &[(f64, f64); 4]) -> String {
+    let nm = |x: f64| {
+        let v = x * 1e9;
+        if (v - v.round()).abs() < 1e-6 {
+            format!("{v:.0}")
+        } else {
+            format!("{v:.1}")
+        }
+    };
+    format!(
+        "h_c = {}, {}, {} nm at g = {}; g = {} at {} nm",
+        nm(l[0].0),
+        nm(l[1].0),
+        nm(l[2].0),
+        l[1].1,
+        l[3].1,
+        nm(l[3].0)
+    )
 }
 
 fn pct(x: f64) -> String {
@@ -726,6 +788,10 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
     // ------------------------------------------------ 1b. plateau meshes
     let mut plateau_idx: BTreeMap<String, Vec<usize>> = BTreeMap::new();
     let mut plateau_refs: BTreeMap<String, Reference> = BTreeMap::new();
+    // Per scene: the 0.5 mN family's records, and the general family's own
+    // 0.5 mN estimate it replaces (value, U; m).
+    #[allow(clippy::type_complexity)]
+    let mut plateau_small_idx: BTreeMap<String, (Vec<usize>, Option<(f64, f64)>)> = BTreeMap::new();
     let plateau_scenes: &[SceneKind] = if plan.plateau.is_empty() {
         &[]
     } else {
@@ -733,24 +799,46 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
     };
     for &scene in plateau_scenes {
         let mut idx = Vec::new();
+        let dc = study::PLATEAU_RADIUS_M;
         for &(hc, g) in &plan.plateau {
-            let cfg = tet10(scene, MeshSpec::Plateau { hc, g }, a0);
+            let cfg = tet10(scene, MeshSpec::Plateau { hc, g, dc }, a0);
             idx.push(solve(cfg, &conv_forces, &[], &mut all)?);
         }
-        let find = |(hc, g): (f64, f64)| {
-            idx.iter()
+        let small_f = conv_forces[0];
+        let ds = study::SMALL_PLATEAU_RADIUS_M;
+        let mut idx_small = Vec::new();
+        for &(hc, g) in &plan.plateau_small {
+            let cfg = tet10(scene, MeshSpec::Plateau { hc, g, dc: ds }, a0);
+            idx_small.push(solve(cfg, &[small_f], &[], &mut all)?);
+        }
+        let find = |set: &[usize], (hc, g): (f64, f64), dc: f64| {
+            set.iter()
                 .copied()
-                .find(|&i| all[i].config.mesh == MeshSpec::Plateau { hc, g })
+                .find(|&i| all[i].config.mesh == MeshSpec::Plateau { hc, g, dc })
                 .expect("plateau_ref levels are members of plateau")
         };
-        let [b, h, gg] = plan.plateau_ref.map(find);
+        let [c, b, h, gg] = plan.plateau_ref.map(|l| find(&idx, l, dc));
+        let small = if idx_small.is_empty() {
+            None
+        } else {
+            let [c, b, h, gg] = plan.plateau_small_ref.map(|l| find(&idx_small, l, ds));
+            let d = |i: usize| all[i].deflection_m[0];
+            Some(plateau_estimate(d(c), d(b), d(h), d(gg)))
+        };
+        let mut general_small = None;
         let extrapolation = (0..conv_forces.len())
             .map(|j| {
-                let (value, error) = plateau_estimate(
-                    all[b].deflection_m[j],
-                    all[h].deflection_m[j],
-                    all[gg].deflection_m[j],
-                );
+                let d = |i: usize| all[i].deflection_m[j];
+                let (mut value, mut error) = plateau_estimate(d(c), d(b), d(h), d(gg));
+                if j == 0 {
+                    if let Some((v, e)) = small {
+                        // The force-specific family resolves the 0.5 mN
+                        // patch; the general one's bound is kept for the
+                        // report.
+                        general_small = Some((value, error));
+                        (value, error) = (v, e);
+                    }
+                }
                 Estimate {
                     value,
                     error,
@@ -783,8 +871,27 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
                 "the plateau bound and the graded family's fit estimate the same deflection: they must agree within the sum of their uncertainties",
             );
         }
+        if let (Some((v, u)), Some(e)) = (general_small, r.at(small_f)) {
+            let d = (v - e.value).abs();
+            checks.add(
+                format!("plateau.{}.general_vs_small.0.5mN", scene.name()),
+                d <= u + e.error,
+                format!("{:.3e} m", d),
+                format!("<= {:.3e} m", u + e.error),
+                "two plateau families bound the same 0.5 mN deflection: the bounds must overlap, or one of them is not a bound",
+            );
+        }
         plateau_idx.insert(scene.name().to_string(), idx);
+        plateau_small_idx.insert(scene.name().to_string(), (idx_small, general_small));
         plateau_refs.insert(scene.name().to_string(), r);
+    }
+    // Tiered meshes: the 0.5 mN family's inner plateau inside the default
+    // one, for the speed table.
+    for &scene in plateau_scenes {
+        for &(hci, hc, g) in &plan.tiered {
+            let cfg = tet10(scene, MeshSpec::Tiered { hci, hc, g }, a0);
+            solve(cfg, &conv_forces, &[], &mut all)?;
+        }
     }
     // Every solve: force balance and residual.
     let worst_balance = all
@@ -1019,16 +1126,19 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
             |f: f64| contact_law::hertz_half_width(f / a0, radius, radius, &material, &material);
         let (b5, b10) = (b_at(5e-3)?, b_at(10e-3)?);
         let h_edge = study::GRADED_HC_M + study::GRADED_SLOPE * b5;
-        writeln!(md, "The graded family puts the contact edge (d = b) in elements of about h_c + g·b ({:.0} nm at s = 1, {:.1} per half-width at 5 mN, b = {:.0} nm) at every level, so its levels scatter instead of converging; the far size, the axial layers and the free end do not matter (≤ 1e-5, measured one parameter at a time in [plateau.md]({prefix}plateau.md)). The plateau meshes keep h = h_c up to d = {:.1} µm (the whole patch up to 10 mN, b = {:.0} nm), then grow with slope g to 5 µm, 18 layers. Reference: the g-refined solve, with U = |δ(h_c refined) − δ(base)| + |δ(g refined) − δ(base)| (base h_c = {:.0} nm, g = {}; h_c refined to {:.0} nm; g refined to {}): each remaining error taken as at most its last change, a bound read off the levels, not a fit.\n",
+        let b05 = b_at(conv_forces[0])?;
+        writeln!(md, "The graded family puts the contact edge (d = b) in elements of about h_c + g·b ({:.0} nm at s = 1, {:.1} per half-width at 5 mN, b = {:.0} nm) at every level, so its levels scatter instead of converging; the far size, the axial layers and the free end do not matter (≤ 1e-5, measured one parameter at a time in [plateau.md]({prefix}plateau.md)). The plateau meshes keep h = h_c up to d = d_c, then grow with slope g to 5 µm, 18 layers: d_c = {:.1} µm holds the whole patch up to 10 mN (b = {:.0} nm) and serves all three forces; at 0.5 mN (b = {:.0} nm) its h_c leaves only {:.1} elements per half-width (h_c = {:.0} nm), so 0.5 mN has its own family with d_c = {:.3} µm and h_c, d_c scaled by √0.1 like b. Reference per force: the g-refined solve, with U = U(h_c) + |δ(g refined) − δ(base)|; U(h_c) is the last change |δ(h_c refined) − δ(base)| where the three h_c levels around the base converge monotonically, and the larger of the two changes around the base where they oscillate (no rate can be read off); a bound read off the levels, not a fit (`plateau_estimate`). Levels (coarser h_c, base, finer h_c, g refined): {} for 5 and 10 mN, {} for 0.5 mN.\n",
             h_edge * 1e9,
             b5 / h_edge,
             b5 * 1e9,
             study::PLATEAU_RADIUS_M * 1e6,
             b10 * 1e9,
-            plan.plateau_ref[0].0 * 1e9,
-            plan.plateau_ref[0].1,
+            b05 * 1e9,
+            b05 / plan.plateau_ref[1].0,
             plan.plateau_ref[1].0 * 1e9,
-            plan.plateau_ref[2].1)?;
+            study::SMALL_PLATEAU_RADIUS_M * 1e6,
+            levels_text(&plan.plateau_ref),
+            levels_text(&plan.plateau_small_ref))?;
         writeln!(
             md,
             "| scene | mesh | free DOFs | δ 0.5 mN (nm) | δ 5 mN (nm) | δ 10 mN (nm) | total (s) |"
@@ -1047,6 +1157,52 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
                     r.deflection_m[2] * 1e9,
                     r.total_s()
                 )?;
+            }
+        }
+        if plateau_small_idx.values().any(|(v, _)| !v.is_empty()) {
+            writeln!(
+                md,
+                "\nThe 0.5 mN family (d_c = {:.3} µm, solved at 0.5 mN only; not in §2, whose configurations serve all three forces):\n",
+                study::SMALL_PLATEAU_RADIUS_M * 1e6
+            )?;
+            writeln!(md, "| scene | mesh | free DOFs | elements per half-width | δ 0.5 mN (nm) | total (s) |")?;
+            writeln!(md, "|---|---|---|---|---|---|")?;
+            for (scene, (idx, _)) in &plateau_small_idx {
+                for &i in idx {
+                    let r = &all[i];
+                    let hc = match r.config.mesh {
+                        MeshSpec::Plateau { hc, .. } => hc,
+                        _ => f64::NAN,
+                    };
+                    writeln!(
+                        md,
+                        "| {scene} | {} | {} | {:.1} | {:.5} | {:.1} |",
+                        r.config.mesh.label(),
+                        r.free_dofs,
+                        b05 / hc,
+                        r.deflection_m[0] * 1e9,
+                        r.total_s()
+                    )?;
+                }
+            }
+            writeln!(md)?;
+            for (scene, (_, general)) in &plateau_small_idx {
+                if let (Some((v, u)), Some(e)) = (
+                    general,
+                    plateau_refs.get(scene).and_then(|r| r.at(conv_forces[0])),
+                ) {
+                    writeln!(
+                        md,
+                        "- {scene}: the d_c = {:.1} µm family's own 0.5 mN bound, {:.5} ± {:.5} nm, is {} from the 0.5 mN family's {:.5} ± {:.5} nm ({} their combined U): it under-resolves the small patch, and the reference below takes the 0.5 mN family.",
+                        study::PLATEAU_RADIUS_M * 1e6,
+                        v * 1e9,
+                        u * 1e9,
+                        pct(rel(*v, e.value)),
+                        e.value * 1e9,
+                        e.error * 1e9,
+                        if (v - e.value).abs() <= u + e.error { "inside" } else { "outside" }
+                    )?;
+                }
             }
         }
         writeln!(md, "\n| scene | F (mN) | δ∞ plateau (nm) | U (nm) | U/δ∞ | δ∞ graded fit (nm) | U graded (nm) | plateau − graded |")?;
@@ -1242,6 +1398,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
             MeshSpec::Graded { .. } => "graded",
             MeshSpec::Isotropic { .. } => "isotropic",
             MeshSpec::Plateau { .. } => "plateau",
+            MeshSpec::Tiered { .. } => "tiered",
             MeshSpec::Uniform { .. } => "uniform",
         };
         groups
@@ -1881,13 +2038,26 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
 mod tests {
     use super::plateau_estimate;
 
-    /// Goal: the plateau bound takes the g-refined value and adds both last
-    /// changes in magnitude, whatever their signs (a cancelling pair must
-    /// not shrink the bound). Exact arithmetic on binary fractions.
+    /// Goal: the plateau bound takes the g-refined value and adds the h_c
+    /// and g changes in magnitude, whatever their signs (a cancelling pair
+    /// must not shrink the bound). Exact arithmetic on binary fractions.
     #[test]
     fn plateau_bound_adds_both_changes() {
-        assert_eq!(plateau_estimate(1.0, 1.25, 1.5), (1.5, 0.75));
-        assert_eq!(plateau_estimate(1.0, 0.75, 1.5), (1.5, 0.75));
-        assert_eq!(plateau_estimate(1.0, 1.0, 1.0), (1.0, 0.0));
+        // Monotone h_c levels (2.0 -> 1.0 -> 1.25 is not; 0.5 -> 1.0 -> 1.25 is).
+        assert_eq!(plateau_estimate(0.5, 1.0, 1.25, 1.5), (1.5, 0.75));
+        assert_eq!(plateau_estimate(1.5, 1.0, 0.75, 1.5), (1.5, 0.75));
+        assert_eq!(plateau_estimate(1.0, 1.0, 1.0, 1.0), (1.0, 0.0));
+    }
+
+    /// Goal: oscillating h_c levels take the larger change around the base
+    /// (the scatter band), not the last one, which may be the smaller: the
+    /// 0.5 mN levels of docs/verification.md §1b oscillate.
+    #[test]
+    fn plateau_bound_takes_the_band_of_oscillating_levels() {
+        // Coarse 0.5 above the base, fine 0.25 above it: band 0.5 (the last
+        // change alone would give 0.25), plus the g change 0.25.
+        assert_eq!(plateau_estimate(1.5, 1.0, 1.25, 1.25), (1.25, 0.75));
+        // Coarse 0.25 above, fine 0.5 above: the band is the last change.
+        assert_eq!(plateau_estimate(1.25, 1.0, 1.5, 1.0), (1.0, 0.5));
     }
 }

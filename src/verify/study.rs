@@ -20,6 +20,16 @@ pub const DEFAULT_LENGTH_M: f64 = 22.8e-6;
 /// 10 mN (b = 355 nm, the largest half-width of the studies at a = 22.8 µm).
 pub const PLATEAU_RADIUS_M: f64 = 0.4e-6;
 
+/// Radius of the plateau of the 0.5 mN reference meshes, m: 1.6 b at
+/// 0.5 mN (b = 79 nm), i.e. [`PLATEAU_RADIUS_M`] scaled with b ∝ √F, so
+/// that h_c can resolve the small patch at the cost the default plateau
+/// pays at 5 mN.
+pub const SMALL_PLATEAU_RADIUS_M: f64 = 0.126e-6;
+
+fn default_plateau_radius() -> f64 {
+    PLATEAU_RADIUS_M
+}
+
 /// Contact-line element size h_c of the graded family at s = 1, m (scaled
 /// by s at other levels).
 pub const GRADED_HC_M: f64 = 7e-9;
@@ -66,15 +76,34 @@ pub enum MeshSpec {
         /// Size at the contact line, m.
         hc: f64,
     },
-    /// Graded cross-section with a size plateau: h = `hc` up to
-    /// [`PLATEAU_RADIUS_M`] from the contact line (the whole patch up to
-    /// 10 mN), then growing with slope `g` to h_f = 5 µm; 18 layers. The
-    /// contact edges then lie in elements of size `hc` at every force, which
-    /// removes the scatter of the graded family (docs/verification/plateau.md).
+    /// Graded cross-section with a size plateau: h = `hc` up to `dc` from
+    /// the contact line, then growing with slope `g` to h_f = 5 µm; 18
+    /// layers. With the default `dc` ([`PLATEAU_RADIUS_M`], the whole patch
+    /// up to 10 mN) the contact edges lie in elements of size `hc` at every
+    /// force, which removes the scatter of the graded family
+    /// (docs/verification/plateau.md); a smaller `dc` serves one small force
+    /// ([`SMALL_PLATEAU_RADIUS_M`]).
     Plateau {
         /// Size over the plateau, m.
         hc: f64,
         /// Growth of the size beyond the plateau (dimensionless).
+        g: f64,
+        /// Radius of the plateau, m (stored results without it are at
+        /// [`PLATEAU_RADIUS_M`]).
+        #[serde(default = "default_plateau_radius")]
+        dc: f64,
+    },
+    /// A plateau with an inner tier: h = `hci` up to
+    /// [`SMALL_PLATEAU_RADIUS_M`] (the 0.5 mN patch), then growing with
+    /// slope `g` to `hc`, h = `hc` up to [`PLATEAU_RADIUS_M`] (the patches
+    /// up to 10 mN), then growing with slope `g` to h_f = 5 µm; 18 layers.
+    /// Resolves every force of the study at the cost of one mesh.
+    Tiered {
+        /// Size over the inner plateau, m.
+        hci: f64,
+        /// Size over the outer plateau, m.
+        hc: f64,
+        /// Growth of the size beyond each plateau (dimensionless).
         g: f64,
     },
     /// Uniform size `hu` (the "ANSYS-like" mesh for the full pair).
@@ -90,7 +119,23 @@ impl MeshSpec {
         match *self {
             MeshSpec::Graded { s } => format!("graded s={s}"),
             MeshSpec::Isotropic { hc } => format!("isotropic hc={:.0}nm", hc * 1e9),
-            MeshSpec::Plateau { hc, g } => format!("plateau hc={:.0}nm g={g}", hc * 1e9),
+            MeshSpec::Plateau { hc, g, dc } => {
+                // Whole nanometres keep the labels of the committed results.
+                let nm = hc * 1e9;
+                let hc = if (nm - nm.round()).abs() < 1e-6 {
+                    format!("{nm:.0}")
+                } else {
+                    format!("{nm:.1}")
+                };
+                if (dc - PLATEAU_RADIUS_M).abs() <= 1e-12 {
+                    format!("plateau hc={hc}nm g={g}")
+                } else {
+                    format!("plateau hc={hc}nm g={g} dc={}um", dc * 1e6)
+                }
+            }
+            MeshSpec::Tiered { hci, hc, g } => {
+                format!("tiered hc={:.1}/{:.0}nm g={g}", hci * 1e9, hc * 1e9)
+            }
             MeshSpec::Uniform { hu } => format!("uniform hu={:.2}um", hu * 1e6),
         }
     }
@@ -155,7 +200,18 @@ impl Config {
             MeshSpec::Isotropic { hc } => {
                 p.extend([("mode", 1.0), ("hc", hc), ("g", 0.25), ("hf", 5e-6)]);
             }
-            MeshSpec::Plateau { hc, g } => {
+            MeshSpec::Plateau { hc, g, dc } => {
+                let nz = (18.0 * (a / DEFAULT_LENGTH_M).sqrt()).round().max(2.0);
+                p.extend([
+                    ("hc", hc),
+                    ("g", g),
+                    ("hf", 5e-6),
+                    ("nz", nz),
+                    ("zratio", 8.0),
+                    ("dc", dc),
+                ]);
+            }
+            MeshSpec::Tiered { hci, hc, g } => {
                 let nz = (18.0 * (a / DEFAULT_LENGTH_M).sqrt()).round().max(2.0);
                 p.extend([
                     ("hc", hc),
@@ -164,6 +220,8 @@ impl Config {
                     ("nz", nz),
                     ("zratio", 8.0),
                     ("dc", PLATEAU_RADIUS_M),
+                    ("hci", hci),
+                    ("dci", SMALL_PLATEAU_RADIUS_M),
                 ]);
             }
             MeshSpec::Uniform { hu } => p.extend([("mode", 2.0), ("hu", hu)]),
