@@ -29,8 +29,9 @@ pub struct BenchArgs {
     pub no_compare: bool,
     /// Mesh of the Fig. 9 sweep (pair-quarter TET10, made with gmsh into
     /// `--mesh-dir` on first use): `plateau:HC_NM:G` (the plateau family of
-    /// `latchfem verify` §1b) or `graded:S` (its graded family). Default:
-    /// the cheapest pair configuration that reaches 0.1% (`FIG9_MESH`).
+    /// `latchfem verify` §1b), `tiered:HCI_NM:HC_NM:G` (its tiered meshes)
+    /// or `graded:S` (its graded family). Default: the cheapest pair
+    /// configuration certified to 0.1% (`FIG9_MESH`).
     #[arg(long, default_value = FIG9_MESH, value_parser = parse_fig9_mesh)]
     pub fig9_mesh: crate::verify::study::MeshSpec,
     /// Skip the Fig. 9 sweep.
@@ -42,11 +43,12 @@ pub struct BenchArgs {
 }
 
 /// The mesh of the Fig. 9 benchmark: the cheapest pair-quarter
-/// configuration of docs/verification.md that reaches 0.1% error at 0.5, 5
-/// and 10 mN against the plateau reference (§2, "0.1% on the pair"): the
-/// plateau mesh h_c = 28 nm, g = 0.25 (max error 5.5e-4; with the
-/// reference's own U added, 0.1% holds at 5 and 10 mN, not at 0.5 mN).
-pub const FIG9_MESH: &str = "plateau:28:0.25";
+/// configuration of docs/verification.md whose error at 0.5, 5 and 10 mN,
+/// with the plateau reference's own U added, stays below 0.1% (§2, "0.1%
+/// on the pair"): the tiered mesh h_ci = 12.6 nm inside h_c = 40 nm,
+/// g = 0.25 (max error 4.6e-4 against the reference, 8.6e-4 with its U;
+/// run of 2026-12-16 19:04 UTC at a35149b).
+pub const FIG9_MESH: &str = "tiered:12.6:40:0.25";
 
 /// Parses `plateau:HC_NM:G`, `tiered:HCI_NM:HC_NM:G` or `graded:S`.
 pub fn parse_fig9_mesh(s: &str) -> Result<crate::verify::study::MeshSpec, String> {
@@ -394,4 +396,47 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{parse_fig9_mesh, FIG9_MESH};
+    use crate::verify::study::{MeshSpec, PLATEAU_RADIUS_M};
+
+    /// Goal: every `--fig9-mesh` form parses to its mesh (sizes in nm to
+    /// m: the factor 1e-9 is exact to one rounding), the default included,
+    /// and a bad value names the flag and what was expected.
+    #[test]
+    fn fig9_mesh_forms_parse_and_bad_ones_are_named() {
+        assert_eq!(
+            parse_fig9_mesh(FIG9_MESH).unwrap(),
+            MeshSpec::Tiered {
+                hci: 12.6 * 1e-9,
+                hc: 40.0 * 1e-9,
+                g: 0.25
+            }
+        );
+        assert_eq!(
+            parse_fig9_mesh("plateau:28:0.25").unwrap(),
+            MeshSpec::Plateau {
+                hc: 28.0 * 1e-9,
+                g: 0.25,
+                dc: PLATEAU_RADIUS_M
+            }
+        );
+        assert_eq!(
+            parse_fig9_mesh("graded:1").unwrap(),
+            MeshSpec::Graded { s: 1.0 }
+        );
+        for (bad, says) in [
+            ("tiered:40:12.6:0.25", "HCI_NM must be below HC_NM"),
+            ("tiered:12.6:40", "expected"),
+            ("plateau:-1:0.25", "HC_NM must be a number > 0"),
+            ("graded:x", "S must be a number > 0"),
+            ("uniform:1", "expected"),
+        ] {
+            let e = parse_fig9_mesh(bad).unwrap_err();
+            assert!(e.contains("--fig9-mesh") && e.contains(says), "{bad}: {e}");
+        }
+    }
 }

@@ -508,6 +508,17 @@ pub fn small_strain_warning(
     }
 }
 
+/// The machine's memory (Linux MemTotal), GiB.
+fn total_memory_gib() -> Option<f64> {
+    std::fs::read_to_string("/proc/meminfo").ok().and_then(|s| {
+        s.lines()
+            .find(|l| l.starts_with("MemTotal"))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|k| k.parse::<f64>().ok())
+            .map(|kb| kb / 1024.0 / 1024.0)
+    })
+}
+
 fn machine_description() -> String {
     let cpu = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
@@ -518,15 +529,8 @@ fn machine_description() -> String {
                 .map(|x| x.trim().to_string())
         })
         .unwrap_or_else(|| "unknown CPU".into());
-    let mem = std::fs::read_to_string("/proc/meminfo")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("MemTotal"))
-                .and_then(|l| l.split_whitespace().nth(1))
-                .and_then(|k| k.parse::<f64>().ok())
-        })
-        .map(|kb| format!("{:.1} GiB", kb / 1024.0 / 1024.0))
+    let mem = total_memory_gib()
+        .map(|g| format!("{g:.1} GiB"))
         .unwrap_or_else(|| "unknown memory".into());
     format!(
         "{cpu}, {} threads, {mem}",
@@ -1193,7 +1197,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
                 ) {
                     writeln!(
                         md,
-                        "- {scene}: the d_c = {:.1} µm family's own 0.5 mN bound, {:.5} ± {:.5} nm, is {} from the 0.5 mN family's {:.5} ± {:.5} nm ({} their combined U): it under-resolves the small patch, and the reference below takes the 0.5 mN family.",
+                        "- {scene}: the d_c = {:.1} µm family's own 0.5 mN bound, {:.5} ± {:.5} nm, is {} from the 0.5 mN family's {:.5} ± {:.5} nm ({} their combined U); the reference below takes the 0.5 mN family, which resolves the patch.",
                         study::PLATEAU_RADIUS_M * 1e6,
                         v * 1e9,
                         u * 1e9,
@@ -1224,7 +1228,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
                 )?;
             }
         }
-        writeln!(md, "\nThe speed table (§2) measures errors against this reference. §1's graded fit stays the reference of the analytical laws (§5, whose differences are 5-9%).")?;
+        writeln!(md, "\nThe speed table (§2) measures errors against this reference. §1's graded fit stays the reference of the analytical laws (§5, whose differences are 5-9%). One mesh that resolves all three forces needs both plateaus: the *tiered* meshes of §2 (`halfcyl.geo` parameters `hci`, `dci`) keep h = h_ci up to d = {:.3} µm, grow with slope g to h_c, keep h_c up to {:.1} µm and grow again.", study::SMALL_PLATEAU_RADIUS_M * 1e6, study::PLATEAU_RADIUS_M * 1e6)?;
     }
 
     // ---- 2. speed against error
@@ -1319,6 +1323,10 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
     }
     std::fs::write(out.join("speed_error.csv"), &speed_csv)?;
     writeln!(md)?;
+    // The largest reference U that left a target unresolvable.
+    let mut unresolvable = 0.0f64;
+    // (target, scene group, result) for the summary.
+    let mut target_lines: Vec<(&str, &str, String)> = Vec::new();
     for (target, name) in [(1e-2, "1%"), (1e-3, "0.1%"), (1e-4, "0.01%")] {
         for (group, scenes) in [
             (
@@ -1337,46 +1345,73 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
                 .iter()
                 .map(|e| e.error / e.value)
                 .fold(0.0, f64::max);
-            let best = speed_set
-                .iter()
-                .map(|&i| &all[i])
-                .filter(|r| scenes.contains(&r.config.scene) && max_err(r) <= target)
-                .min_by(|a, b| a.total_s().total_cmp(&b.total_s()));
+            // Against the truth: the error against the reference plus the
+            // reference's own U, per force.
+            let bound = |r: &Record| {
+                (0..r.forces_n.len())
+                    .map(|j| {
+                        let u_j = refr
+                            .at(r.forces_n[j])
+                            .map(|e| e.error / e.value)
+                            .unwrap_or(f64::NAN);
+                        err_of(r, refr, j).abs() + u_j
+                    })
+                    .fold(0.0, f64::max)
+            };
+            let fastest = |ok: &dyn Fn(&Record) -> bool| {
+                speed_set
+                    .iter()
+                    .map(|&i| &all[i])
+                    .filter(|r| scenes.contains(&r.config.scene) && ok(r))
+                    .min_by(|a, b| a.total_s().total_cmp(&b.total_s()))
+            };
+            let certified = fastest(&|r| bound(r) <= target);
+            let within = fastest(&|r| max_err(r) <= target);
+            let describe = |r: &Record| {
+                format!(
+                    "{} ({} free DOFs, {:.1} s, max error {:.2e}; with the reference's U at most {:.2e})",
+                    r.label,
+                    r.free_dofs,
+                    r.total_s(),
+                    max_err(r),
+                    bound(r)
+                )
+            };
             let line = if u > target {
+                unresolvable = unresolvable.max(u);
                 format!("not resolvable: the reference's own estimate is {:.1e}", u)
             } else {
-                match best {
-                    Some(r) => {
-                        // Against the truth: the error against the
-                        // reference plus the reference's own U, per force.
-                        let bound = (0..r.forces_n.len())
-                            .map(|j| {
-                                let u_j = refr
-                                    .at(r.forces_n[j])
-                                    .map(|e| e.error / e.value)
-                                    .unwrap_or(f64::NAN);
-                                err_of(r, refr, j).abs() + u_j
-                            })
-                            .fold(0.0, f64::max);
-                        format!(
-                            "**{}** ({} free DOFs, {:.1} s, max error {:.2e}; with the reference's U at most {:.2e}{})",
-                            r.label,
-                            r.free_dofs,
-                            r.total_s(),
-                            max_err(r),
-                            bound,
-                            if bound > target {
-                                ", above the target at some force: certified only where the table's per-force errors plus U stay below it"
-                            } else {
-                                ""
-                            }
-                        )
-                    }
-                    None => "no configuration of this run".into(),
+                match (certified, within) {
+                    (Some(c), Some(w)) if w.total_s() < c.total_s() => format!(
+                        "**{}**; faster, inside the target against the reference but not with its U added: {}",
+                        describe(c),
+                        describe(w)
+                    ),
+                    (Some(c), _) => format!("**{}**", describe(c)),
+                    (None, Some(w)) => format!(
+                        "none certified (error plus the reference's U below the target at every force); inside it against the reference alone: {}",
+                        describe(w)
+                    ),
+                    (None, None) => "no configuration of this run".into(),
                 }
             };
             writeln!(md, "- {name} on {group}: {line}")?;
+            target_lines.push((name, group, line));
         }
+    }
+    if unresolvable > 0.0 {
+        let biggest = all
+            .iter()
+            .max_by_key(|r| r.peak_rss_bytes)
+            .expect("the run has solves");
+        writeln!(
+            md,
+            "\nA target below the reference's own U cannot be certified by any mesh of this run. The U comes from the finest levels' changes and scatter (§1b: about 1e-4 to 5e-4 at 10-25 elements per half-width, where the contact edge crosses the elements differently at every level); certifying 0.01% needs levels whose scatter is well below 1e-4, i.e. several times finer contact elements over the patch than the largest solve of this run ({}, {} free DOFs, peak {:.1} GB of this machine's {:.1} GiB with the direct solver).",
+            biggest.label,
+            biggest.free_dofs,
+            biggest.peak_rss_bytes as f64 / 1e9,
+            total_memory_gib().unwrap_or(f64::NAN)
+        )?;
     }
     if !plateau_refs.is_empty() {
         writeln!(md, "\nThe graded levels scatter by ±0.1-0.4% (§1b): a graded level inside a target is one that happens to sit inside it at these three forces, not one that converged there; the plateau levels get there by convergence.")?;
@@ -1962,7 +1997,12 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
             refs[&key("pair-quarter", "TET4")].at(5e-3).map(|e| e.error * 1e9).unwrap_or(f64::NAN),
             100.0 * u_ref)?;
         match plateau_refs.get("pair-quarter").and_then(|r| r.at(5e-3)) {
-            Some(e) => writeln!(sm, "- Plateau meshes (§1b; h = h_c over the whole contact patch, which the graded family does not give: [plateau.md]({prefix}plateau.md)): δ(5 mN) = {:.4} ± {:.4} nm ({:.1e} relative), {} from the graded fit and inside its U; §2 measures errors against this bound, so its 0.1% rows are resolved (with the error bounds that include the reference's U).", e.value * 1e9, e.error * 1e9, e.error / e.value, pct(rel(e.value, ref5.value)))?,
+            Some(e) => {
+                writeln!(sm, "- Plateau meshes (§1b; h = h_c over the whole contact patch, which the graded family does not give: [plateau.md]({prefix}plateau.md)): δ(5 mN) = {:.4} ± {:.4} nm ({:.1e} relative), {} from the graded fit and inside its U; §2 measures errors against this bound, so its 0.1% rows are resolved (with the error bounds that include the reference's U).", e.value * 1e9, e.error * 1e9, e.error / e.value, pct(rel(e.value, ref5.value)))?;
+                if let Some(e05) = plateau_refs.get("pair-quarter").and_then(|r| r.at(conv_forces[0])) {
+                    writeln!(sm, "- 0.5 mN has its own plateau family (the default plateau leaves under three elements per half-width there): δ(0.5 mN) = {:.5} ± {:.5} nm ({:.1e} relative).", e05.value * 1e9, e05.error * 1e9, e05.error / e05.value)?;
+                }
+            }
             None => writeln!(sm, "- Why the graded levels scatter, and a mesh family that converges smoothly (the full run solves it as §1b): [plateau.md]({prefix}plateau.md).")?,
         }
         writeln!(sm, "- FEM secant at 5 mN: {:.4e} ± {:.1e} N/m; the paper's k_c = {:.4e} N/m is {} from it, Eq. (3)'s secant {}.", k, uk, args.k_c, pct(rel(args.k_c, k)), pct(rel(PuttockThwaite::new(material, radius, a0)?.secant_stiffness(5e-3)?, k)))?;
@@ -1974,6 +2014,11 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
                 r.free_dofs,
                 r.total_s()
             )?;
+        }
+        for (name, group, line) in &target_lines {
+            if *name != "1%" && group.starts_with("the pair") {
+                writeln!(sm, "- {name} on the pair (errors with the reference's U added, every force): {line}")?;
+            }
         }
         writeln!(sm, "- What the scene needs: plane-quarter's deflection is {} from pair-quarter's at 5 mN (it has no body A and no fixed face), at a third to a half of the time; the full pair equals pair-quarter to the discretisation error (§3) at several times the time and memory; graded extruded meshes beat isotropic ones ({}) and uniform ones are unusable (errors of 100s of %).", pct(rel(ref_plane.at(5e-3).map(|e| e.value).unwrap_or(f64::NAN), ref5.value)), if iso_ratios.is_empty() { "not solved in this run".to_string() } else { format!("{:.1}-{:.1}x the time for the same or worse error", iso_ratios.iter().cloned().fold(f64::INFINITY, f64::min), iso_ratios.iter().cloned().fold(0.0, f64::max)) })?;
         writeln!(sm, "- The ANSYS-like set-up (uniform 88k TET10, penalty factor 1): {} at 5 mN with our mortar contact ({} with exact enforcement); see §4 for why most of it is specific to a weighted gap on elements wider than the contact zone.", pct(an.extra.first().map(|x| rel(x.deflection_m[1], ref5.value)).unwrap_or(f64::NAN)), pct(mesh_err))?;
