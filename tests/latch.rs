@@ -1156,19 +1156,18 @@ fn quasi_static_latch_is_robust_over_the_sweep_parameters() {
 #[test]
 fn quasi_static_latch_regression_runs_finish() {
     let stiff_pt = latchfem::latch::cli::parse_contact("pt", 1e7, None).unwrap();
-    // (design, g, duration, mu, zeta, law)
+    // (design, g, mu, zeta, law); 5.9 ms pulses (`config`).
     let cases = [
-        (2, 80.0, 5.9 * 1e-3, 0.1, 0.05, ContactLaw::paper_linear()),
-        (2, 80.0, 5.9e-3, 0.1, 0.0, ContactLaw::linear(1e6).unwrap()),
-        (1, 40.0, 5.9e-3, 0.1, 0.0, ContactLaw::paper_linear()),
-        (1, 20.0, 5.9 * 1e-3, 0.6, 0.1, stiff_pt),
+        (2, 80.0, 0.1, 0.05, ContactLaw::paper_linear()),
+        (2, 80.0, 0.1, 0.0, ContactLaw::linear(1e6).unwrap()),
+        (1, 40.0, 0.1, 0.0, ContactLaw::paper_linear()),
+        (1, 20.0, 0.6, 0.1, stiff_pt),
     ];
-    for (n, g, dur, mu, zeta, law) in cases {
-        let mut p = design(n).params;
-        p.friction = mu;
-        p.damping_ratio = zeta;
-        let exc = Excitation::half_sine_g(g, dur).unwrap();
-        let mut cfg = SimulationConfig::new(p, law, exc, ModelKind::TwoDof);
+    for (n, g, mu, zeta, law) in cases {
+        let mut cfg = config(n, g, mu);
+        // Damping does not enter the end time (pulse end + one period).
+        cfg.params.damping_ratio = zeta;
+        cfg.contact = law;
         cfg.integrator = threshold::search_integrator();
         cfg.latch_slip = LatchSlip::QuasiStatic;
         cfg.sample_interval_s = None;
