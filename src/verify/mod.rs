@@ -37,7 +37,7 @@ use serde::Serialize;
 use crate::contact_law::{self, Elastic, PuttockThwaite};
 use crate::plot::{Axis, Chart, Series};
 use fem::contact::Enforcement;
-use study::{Config, MeshSpec, Record, SceneKind, DEFAULT_LENGTH_M};
+use study::{nm_text, Config, MeshSpec, Record, SceneKind, DEFAULT_LENGTH_M};
 
 /// Options of `latchfem verify`.
 #[derive(Debug, Clone, clap::Args)]
@@ -179,16 +179,16 @@ struct Plan {
     /// Plateau meshes (h_c m, g) of pair-quarter and plane-quarter TET10,
     /// coarse to fine; empty in the quick run.
     plateau: Vec<(f64, f64)>,
-    /// The plateau reference: the base's coarser h_c neighbour, the base
-    /// level, the base with h_c refined, the base with g refined (members
-    /// of `plateau`).
-    plateau_ref: [(f64, f64); 4],
+    /// The plateau reference (members of `plateau`): the base's coarser h_c
+    /// neighbour, the base level, its finer h_c neighbour, its coarser g
+    /// neighbour, its finer g neighbour.
+    plateau_ref: [(f64, f64); 5],
     /// The 0.5 mN reference meshes (h_c m, g), plateau radius
     /// [`study::SMALL_PLATEAU_RADIUS_M`], solved at 0.5 mN only; empty in
     /// the quick run.
     plateau_small: Vec<(f64, f64)>,
     /// Their reference levels, as `plateau_ref`.
-    plateau_small_ref: [(f64, f64); 4],
+    plateau_small_ref: [(f64, f64); 5],
     /// Tiered meshes (inner h_c m, outer h_c m, g) of pair-quarter and
     /// plane-quarter TET10, solved at the three forces (§2); empty in the
     /// quick run.
@@ -213,9 +213,9 @@ impl Plan {
                 pair_s: vec![4.0],
                 iso_hc: vec![],
                 plateau: vec![],
-                plateau_ref: [(0.0, 0.0); 4],
+                plateau_ref: [(0.0, 0.0); 5],
                 plateau_small: vec![],
-                plateau_small_ref: [(0.0, 0.0); 4],
+                plateau_small_ref: [(0.0, 0.0); 5],
                 tiered: vec![],
                 uniform_hu: vec![4e-6],
                 ansys_hu: 4e-6,
@@ -236,20 +236,29 @@ impl Plan {
                     (40e-9, 0.25),
                     (28e-9, 0.25),
                     (20e-9, 0.25),
+                    (28e-9, 0.5),
                     (28e-9, 0.125),
                 ],
-                plateau_ref: [(40e-9, 0.25), (28e-9, 0.25), (20e-9, 0.25), (28e-9, 0.125)],
+                plateau_ref: [
+                    (40e-9, 0.25),
+                    (28e-9, 0.25),
+                    (20e-9, 0.25),
+                    (28e-9, 0.5),
+                    (28e-9, 0.125),
+                ],
                 // h_c and d_c of the 5 mN base scaled by sqrt(0.1), with b.
                 plateau_small: vec![
                     (12.6e-9, 0.25),
                     (8.9e-9, 0.25),
                     (6.3e-9, 0.25),
+                    (8.9e-9, 0.5),
                     (8.9e-9, 0.125),
                 ],
                 plateau_small_ref: [
                     (12.6e-9, 0.25),
                     (8.9e-9, 0.25),
                     (6.3e-9, 0.25),
+                    (8.9e-9, 0.5),
                     (8.9e-9, 0.125),
                 ],
                 tiered: vec![(12.6e-9, 40e-9, 0.25), (12.6e-9, 28e-9, 0.25)],
@@ -450,32 +459,44 @@ pub fn reference_of(recs: &[&Record], source: &str) -> Option<Reference> {
     })
 }
 
-/// The plateau reference from four solves at one force: the base mesh,
-/// its coarser and finer h_c neighbours, and the base with the growth g
-/// refined. The value is the g-refined solve (g is the larger of the two
-/// remaining errors at 5 and 10 mN in docs/verification/plateau.md). U
-/// adds the h_c part and the g part:
+/// What remains of one refinement direction after three levels (coarse,
+/// base, fine; m), read off their two changes d1 = base − coarse and
+/// d2 = fine − base:
 ///
-/// - h_c, when the three h_c levels converge monotonically: the last
-///   change |δ(h_c fine) − δ(base)| (what a geometric sequence leaves at
-///   rate 2 for the ratio 1.4 is 1.04 times the change); when they
-///   oscillate, the larger of the two changes around the base (the
-///   scatter band, since no rate can be read off);
-/// - g: the last change |δ(g fine) − δ(base)| (exactly what rate 1 leaves
-///   for the ratio 2; a slower rate would leave more, and one g change
-///   cannot measure it).
-///
-/// A bound read off the levels, not a Richardson fit: the plateau levels
-/// are not self-similar (h_c and g are refined separately, to keep the
-/// DOFs affordable).
-pub fn plateau_estimate(hc_coarse: f64, base: f64, hc_fine: f64, g_fine: f64) -> (f64, f64) {
-    let (dc, df) = (base - hc_coarse, hc_fine - base);
-    let u_hc = if dc * df >= 0.0 {
-        df.abs()
+/// - monotone and shrinking (ratio r = |d2|/|d1| < 1): the geometric
+///   remainder |d2|·r/(1 − r), and at least |d2|;
+/// - oscillating, growing or stalled: the band max(|d1|, |d2|), since no
+///   rate can be read off.
+pub fn remaining_change(coarse: f64, base: f64, fine: f64) -> f64 {
+    let (d1, d2) = (base - coarse, fine - base);
+    let r = d2.abs() / d1.abs();
+    if d1 * d2 > 0.0 && r < 1.0 {
+        d2.abs() * (r / (1.0 - r)).max(1.0)
     } else {
-        dc.abs().max(df.abs())
-    };
-    (g_fine, u_hc + (g_fine - base).abs())
+        d1.abs().max(d2.abs())
+    }
+}
+
+/// The plateau reference from five solves at one force: the base mesh,
+/// its coarser and finer h_c neighbours, and its coarser and finer g
+/// neighbours (at the base h_c). The value is the g-refined solve (g is
+/// the larger of the two remaining errors at 5 and 10 mN in
+/// docs/verification/plateau.md); U adds the [`remaining_change`] of h_c
+/// and of g. A bound read off the levels, not a Richardson fit: the
+/// plateau levels are not self-similar (h_c and g are refined separately,
+/// to keep the DOFs affordable), and where they scatter the band is all a
+/// bound can say.
+pub fn plateau_estimate(
+    hc_coarse: f64,
+    base: f64,
+    hc_fine: f64,
+    g_coarse: f64,
+    g_fine: f64,
+) -> (f64, f64) {
+    (
+        g_fine,
+        remaining_change(hc_coarse, base, hc_fine) + remaining_change(g_coarse, base, g_fine),
+    )
 }
 
 /// Small-strain diagnostic for a line contact of two identical cylinders at
@@ -540,6 +561,34 @@ fn machine_description() -> String {
     )
 }
 
+/// Whether the numerical code and its inputs (the `fem` crate,
+/// `src/scene.rs`, the scenes and the mesh source) are the same at two
+/// commits (`git diff
+/// --quiet`); None when git cannot tell.
+fn solver_unchanged(a: &str, b: &str) -> Option<bool> {
+    std::process::Command::new("git")
+        .args([
+            "diff",
+            "--quiet",
+            a,
+            b,
+            "--",
+            "fem",
+            "src/scene.rs",
+            "scenes",
+            "meshes/halfcyl.geo",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .status()
+        .ok()
+        .and_then(|s| s.code())
+        .and_then(|c| match c {
+            0 => Some(true),
+            1 => Some(false),
+            _ => None,
+        })
+}
+
 fn command_output(cmd: &str, args: &[&str]) -> String {
     std::process::Command::new(cmd)
         .args(args)
@@ -563,25 +612,19 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b) / b
 }
 
-/// "h_c = 40, 28, 20 nm at g = 0.25; g = 0.125 at 28 nm" for the four
-/// levels of a plateau reference (coarser h_c, base, finer h_c, g refined).
-fn levels_text(l: &[(f64, f64); 4]) -> String {
-    let nm = |x: f64| {
-        let v = x * 1e9;
-        if (v - v.round()).abs() < 1e-6 {
-            format!("{v:.0}")
-        } else {
-            format!("{v:.1}")
-        }
-    };
+/// "h_c = 40, 28, 20 nm at g = 0.25; g = 0.5, 0.25, 0.125 at 28 nm" for
+/// the five levels of a plateau reference.
+fn levels_text(l: &[(f64, f64); 5]) -> String {
     format!(
-        "h_c = {}, {}, {} nm at g = {}; g = {} at {} nm",
-        nm(l[0].0),
-        nm(l[1].0),
-        nm(l[2].0),
+        "h_c = {}, {}, {} nm at g = {}; g = {}, {}, {} at {} nm",
+        nm_text(l[0].0),
+        nm_text(l[1].0),
+        nm_text(l[2].0),
         l[1].1,
         l[3].1,
-        nm(l[3].0)
+        l[1].1,
+        l[4].1,
+        nm_text(l[1].0)
     )
 }
 
@@ -656,8 +699,16 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
                     == extra.iter().map(|x| x.0.as_str()).collect::<Vec<_>>()
         });
         let r = match cached {
-            Some(r) => r.clone(),
-            None => study::solve(&cfg, &mesh_dir, forces, extra)?,
+            Some(r) => {
+                let mut r = r.clone();
+                r.commit.get_or_insert_with(|| solved_at.clone());
+                r
+            }
+            None => {
+                let mut r = study::solve(&cfg, &mesh_dir, forces, extra)?;
+                r.commit = Some(head.clone());
+                r
+            }
         };
         eprintln!(
             "  {} free DOFs, {:.1} s (factorisation {:.1} s, contact {:.1} s), peak {:.2} GB; deflection {:?} nm",
@@ -821,19 +872,19 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
                 .find(|&i| all[i].config.mesh == MeshSpec::Plateau { hc, g, dc })
                 .expect("plateau_ref levels are members of plateau")
         };
-        let [c, b, h, gg] = plan.plateau_ref.map(|l| find(&idx, l, dc));
+        let [c, b, h, gc, gg] = plan.plateau_ref.map(|l| find(&idx, l, dc));
         let small = if idx_small.is_empty() {
             None
         } else {
-            let [c, b, h, gg] = plan.plateau_small_ref.map(|l| find(&idx_small, l, ds));
+            let [c, b, h, gc, gg] = plan.plateau_small_ref.map(|l| find(&idx_small, l, ds));
             let d = |i: usize| all[i].deflection_m[0];
-            Some(plateau_estimate(d(c), d(b), d(h), d(gg)))
+            Some(plateau_estimate(d(c), d(b), d(h), d(gc), d(gg)))
         };
         let mut general_small = None;
         let extrapolation = (0..conv_forces.len())
             .map(|j| {
                 let d = |i: usize| all[i].deflection_m[j];
-                let (mut value, mut error) = plateau_estimate(d(c), d(b), d(h), d(gg));
+                let (mut value, mut error) = plateau_estimate(d(c), d(b), d(h), d(gc), d(gg));
                 if j == 0 {
                     if let Some((v, e)) = small {
                         // The force-specific family resolves the 0.5 mN
@@ -993,12 +1044,47 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
     let mut md = String::new();
     let elapsed_min = all.iter().map(|r| r.total_s()).sum::<f64>() / 60.0;
     writeln!(md, "# latchfem verification report\n")?;
+    // Commits of the solves: the run's, and any solved later by a
+    // `--reuse` render that found them missing.
+    let mut by_commit: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
+    for r in &all {
+        by_commit
+            .entry(r.commit.as_deref().unwrap_or(solved_at.as_str()))
+            .or_default()
+            .push(r.label.as_str());
+    }
+    let later: Vec<(&str, &Vec<&str>)> = by_commit
+        .iter()
+        .filter(|(c, _)| **c != solved_at.as_str())
+        .map(|(c, v)| (*c, v))
+        .collect();
+    let later_text = if later.is_empty() {
+        String::new()
+    } else {
+        later
+            .iter()
+            .map(|(c, v)| {
+                format!(
+                    "; {} configuration{} solved later by a `--reuse` render at commit `{c}` ({}; {})",
+                    v.len(),
+                    if v.len() == 1 { "" } else { "s" },
+                    v.join(", "),
+                    match solver_unchanged(&solved_at, c) {
+                        Some(true) => "fem, src/scene.rs, the scenes and halfcyl.geo are the same at both commits",
+                        Some(false) => "fem, src/scene.rs, the scenes or halfcyl.geo differ between the two commits",
+                        None => "git could not compare the two commits",
+                    }
+                )
+            })
+            .collect::<String>()
+    };
     writeln!(
         md,
-        "Generated by `latchfem verify{}` (run started {started}; {:.0} min of configuration wall time) on {}; solved with the code of commit `{solved_at}`{} (plus uncommitted changes, if any); {}.\n",
+        "Generated by `latchfem verify{}` (run started {started}; {:.0} min of configuration wall time) on {}; solved with the code of commit `{solved_at}`{}{} (plus uncommitted changes, if any); {}.\n",
         if plan.quick { " --quick" } else { "" },
         elapsed_min,
         machine_description(),
+        later_text,
         if solved_at == head {
             String::new()
         } else {
@@ -1006,7 +1092,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
         },
         command_output("gmsh", &["--version"]).lines().last().map(|v| format!("gmsh {v}")).unwrap_or_default()
     )?;
-    writeln!(md, "The machine is shared with other work while this runs: absolute times can be inflated by other jobs, so compare configurations by their ratios. Memory is the peak resident set of the process while the configuration was built and solved (Linux VmHWM, reset before each one; it includes the ~0.2-0.4 GB the process holds from earlier configurations, so small configurations read high). Every value below comes from this one run. Material E = 169 GPa, ν = 0.22, r = 40 µm; forces are total (physical) forces; the deflection is the area-mean normal displacement of body B's loaded face relative to body A's fixed face (exact contact enforcement unless stated).\n")?;
+    writeln!(md, "The machine is shared with other work while this runs: absolute times can be inflated by other jobs, so compare configurations by their ratios. Memory is the peak resident set of the process while the configuration was built and solved (Linux VmHWM, reset before each one; it includes the ~0.2-0.4 GB the process holds from earlier configurations, so small configurations read high). Every value below comes from this one run{}. Material E = 169 GPa, ν = 0.22, r = 40 µm; forces are total (physical) forces; the deflection is the area-mean normal displacement of body B's loaded face relative to body A's fixed face (exact contact enforcement unless stated).\n", if later.is_empty() { "" } else { " (and the later solves named above, on the same machine)" })?;
     writeln!(md, "Meshes: `halfcyl.geo` through `scripts/mesh.sh custom`. The graded family scales every size of the committed level 3 (h_c = 7 nm at the contact line, growth g = 0.25, far size h_f = 5 µm, 18 layers over a/2 with 8:1 grading) by one factor s, so the levels are self-similar, which Richardson extrapolation assumes; the committed levels 1-5 of `scripts/mesh.sh level` vary h_c, g and n_z independently (levels 4 and 5 differ by 9% in DOFs), which makes them unsuitable for an observed order. h = N^(-1/3) with N the free DOFs.\n")?;
 
     // ---- 1. convergence
@@ -1131,7 +1217,20 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
         let (b5, b10) = (b_at(5e-3)?, b_at(10e-3)?);
         let h_edge = study::GRADED_HC_M + study::GRADED_SLOPE * b5;
         let b05 = b_at(conv_forces[0])?;
-        writeln!(md, "The graded family puts the contact edge (d = b) in elements of about h_c + g·b ({:.0} nm at s = 1, {:.1} per half-width at 5 mN, b = {:.0} nm) at every level, so its levels scatter instead of converging; the far size, the axial layers and the free end do not matter (≤ 1e-5, measured one parameter at a time in [plateau.md]({prefix}plateau.md)). The plateau meshes keep h = h_c up to d = d_c, then grow with slope g to 5 µm, 18 layers: d_c = {:.1} µm holds the whole patch up to 10 mN (b = {:.0} nm) and serves all three forces; at 0.5 mN (b = {:.0} nm) its h_c leaves only {:.1} elements per half-width (h_c = {:.0} nm), so 0.5 mN has its own family with d_c = {:.3} µm and h_c, d_c scaled by √0.1 like b. Reference per force: the g-refined solve, with U = U(h_c) + |δ(g refined) − δ(base)|; U(h_c) is the last change |δ(h_c refined) − δ(base)| where the three h_c levels around the base converge monotonically, and the larger of the two changes around the base where they oscillate (no rate can be read off); a bound read off the levels, not a fit (`plateau_estimate`). Levels (coarser h_c, base, finer h_c, g refined): {} for 5 and 10 mN, {} for 0.5 mN.\n",
+        let small_text = if plan.plateau_small.is_empty() {
+            String::new()
+        } else {
+            format!(
+                ", so 0.5 mN has its own family with d_c = {:.3} µm and h_c, d_c scaled by √0.1 like b",
+                study::SMALL_PLATEAU_RADIUS_M * 1e6
+            )
+        };
+        let small_levels = if plan.plateau_small.is_empty() {
+            String::new()
+        } else {
+            format!(", {} for 0.5 mN", levels_text(&plan.plateau_small_ref))
+        };
+        writeln!(md, "The graded family puts the contact edge (d = b) in elements of about h_c + g·b ({:.0} nm at s = 1, {:.1} per half-width at 5 mN, b = {:.0} nm) at every level, so its levels scatter instead of converging; the far size, the axial layers and the free end do not matter (≤ 1e-5, measured one parameter at a time in [plateau.md]({prefix}plateau.md)). The plateau meshes keep h = h_c up to d = d_c, then grow with slope g to 5 µm, 18 layers: d_c = {:.1} µm holds the whole patch up to 10 mN (b = {:.0} nm) and serves all three forces; at 0.5 mN (b = {:.0} nm) its h_c leaves only {:.1} elements per half-width (h_c = {:.0} nm){small_text}. Reference per force: the g-refined solve, with U the sum of what remains of h_c and of g after three levels each (`remaining_change`): for monotone, shrinking changes the geometric remainder |d₂|·r/(1 − r) of the last change d₂ at ratio r = |d₂/d₁| (at least |d₂|), and where the levels oscillate, grow or stall the band max(|d₁|, |d₂|), since no rate can be read off; a bound read off the levels, not a fit. Levels (h_c coarser, base, finer; g coarser, base, finer): {} for 5 and 10 mN{small_levels}.\n",
             h_edge * 1e9,
             b5 / h_edge,
             b5 * 1e9,
@@ -1140,9 +1239,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
             b05 * 1e9,
             b05 / plan.plateau_ref[1].0,
             plan.plateau_ref[1].0 * 1e9,
-            study::SMALL_PLATEAU_RADIUS_M * 1e6,
-            levels_text(&plan.plateau_ref),
-            levels_text(&plan.plateau_small_ref))?;
+            levels_text(&plan.plateau_ref))?;
         writeln!(
             md,
             "| scene | mesh | free DOFs | δ 0.5 mN (nm) | δ 5 mN (nm) | δ 10 mN (nm) | total (s) |"
@@ -1399,14 +1496,31 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
             target_lines.push((name, group, line));
         }
     }
-    if unresolvable > 0.0 {
+    if unresolvable > 0.0 && !plateau_refs.is_empty() {
         let biggest = all
             .iter()
             .max_by_key(|r| r.peak_rss_bytes)
             .expect("the run has solves");
+        let (p0, p1) = span(&pu);
+        // Elements per half-width at the reference bases: the 0.5 mN
+        // family's base at 0.5 mN, the default one's at 5 and 10 mN.
+        let b_of =
+            |f: f64| contact_law::hertz_half_width(f / a0, radius, radius, &material, &material);
+        let mut per = vec![
+            b_of(conv_forces[1])? / plan.plateau_ref[1].0,
+            b_of(conv_forces[2])? / plan.plateau_ref[1].0,
+        ];
+        if !plan.plateau_small.is_empty() {
+            per.push(b_of(conv_forces[0])? / plan.plateau_small_ref[1].0);
+        }
+        let (e0, e1) = span(&per);
         writeln!(
             md,
-            "\nA target below the reference's own U cannot be certified by any mesh of this run. The U comes from the finest levels' changes and scatter (§1b: about 1e-4 to 5e-4 at 10-25 elements per half-width, where the contact edge crosses the elements differently at every level); certifying 0.01% needs levels whose scatter is well below 1e-4, i.e. several times finer contact elements over the patch than the largest solve of this run ({}, {} free DOFs, peak {:.1} GB of this machine's {:.1} GiB with the direct solver).",
+            "\nA target below the reference's own U cannot be certified by any mesh of this run. That U (relative {:.1e} to {:.1e}, §1b) is set by the changes and the scatter of the finest levels at {:.0}-{:.0} elements per half-width at the reference bases, where the contact edge crosses the elements differently at every level; certifying 0.01% needs levels whose changes stay well below 1e-4, i.e. several times finer contact elements over the patch than the largest solve of this run ({}, {} free DOFs, peak {:.1} GB of this machine's {:.1} GiB with the direct solver).",
+            p0,
+            p1,
+            e0,
+            e1,
             biggest.label,
             biggest.free_dofs,
             biggest.peak_rss_bytes as f64 / 1e9,
@@ -1414,7 +1528,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
         )?;
     }
     if !plateau_refs.is_empty() {
-        writeln!(md, "\nThe graded levels scatter by ±0.1-0.4% (§1b): a graded level inside a target is one that happens to sit inside it at these three forces, not one that converged there; the plateau levels get there by convergence.")?;
+        writeln!(md, "\nThe graded levels scatter by ±0.1-0.4% (§1b): a graded level inside a target is one that happens to sit inside it at these three forces, not one that converged there; the plateau and tiered meshes resolve the contact edges with h_c, and their errors are judged with the reference's U added.")?;
     }
     let mut et = Chart::new(
         "Max deflection error (0.5, 5, 10 mN) against wall time",
@@ -1985,38 +2099,25 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
     {
         let k = 5e-3 / ref5.value;
         let uk = k * ref5.error / ref5.value;
-        let e1 = speed_set
-            .iter()
-            .map(|&i| &all[i])
-            .filter(|r| r.config.scene != SceneKind::PlaneQuarter && max_err(r) <= 1e-2)
-            .min_by(|a, b| a.total_s().total_cmp(&b.total_s()));
         let mut sm = String::new();
         writeln!(sm, "## Summary\n")?;
-        writeln!(sm, "- Converged deflection of the pair at 5 mN: δ∞ = {:.4} ± {:.4} nm (pair-quarter TET10, six levels; TET4's eight levels give {:.4} ± {:.4} nm with the theoretical order 2). The TET10 levels scatter by ±0.1-0.4% without a visible trend, so the reference is good to {:.1}%: errors of 0.1% and 0.01% cannot be certified with these meshes.", ref5.value * 1e9, ref5.error * 1e9,
+        writeln!(sm, "- Converged deflection of the pair at 5 mN: δ∞ = {:.4} ± {:.4} nm (pair-quarter TET10, six levels; TET4's eight levels give {:.4} ± {:.4} nm with the theoretical order 2). The TET10 levels scatter by ±0.1-0.4% without a visible trend, so this reference is good to {:.1}%: errors of 0.1% and 0.01% cannot be certified against the graded fit alone (§1b gives a finer reference).", ref5.value * 1e9, ref5.error * 1e9,
             refs[&key("pair-quarter", "TET4")].at(5e-3).map(|e| e.value * 1e9).unwrap_or(f64::NAN),
             refs[&key("pair-quarter", "TET4")].at(5e-3).map(|e| e.error * 1e9).unwrap_or(f64::NAN),
             100.0 * u_ref)?;
         match plateau_refs.get("pair-quarter").and_then(|r| r.at(5e-3)) {
             Some(e) => {
                 writeln!(sm, "- Plateau meshes (§1b; h = h_c over the whole contact patch, which the graded family does not give: [plateau.md]({prefix}plateau.md)): δ(5 mN) = {:.4} ± {:.4} nm ({:.1e} relative), {} from the graded fit and inside its U; §2 measures errors against this bound, so its 0.1% rows are resolved (with the error bounds that include the reference's U).", e.value * 1e9, e.error * 1e9, e.error / e.value, pct(rel(e.value, ref5.value)))?;
-                if let Some(e05) = plateau_refs.get("pair-quarter").and_then(|r| r.at(conv_forces[0])) {
+                let has_small = plateau_small_idx.get("pair-quarter").is_some_and(|(v, _)| !v.is_empty());
+                if let Some(e05) = plateau_refs.get("pair-quarter").and_then(|r| r.at(conv_forces[0])).filter(|_| has_small) {
                     writeln!(sm, "- 0.5 mN has its own plateau family (the default plateau leaves under three elements per half-width there): δ(0.5 mN) = {:.5} ± {:.5} nm ({:.1e} relative).", e05.value * 1e9, e05.error * 1e9, e05.error / e05.value)?;
                 }
             }
             None => writeln!(sm, "- Why the graded levels scatter, and a mesh family that converges smoothly (the full run solves it as §1b): [plateau.md]({prefix}plateau.md).")?,
         }
         writeln!(sm, "- FEM secant at 5 mN: {:.4e} ± {:.1e} N/m; the paper's k_c = {:.4e} N/m is {} from it, Eq. (3)'s secant {}.", k, uk, args.k_c, pct(rel(args.k_c, k)), pct(rel(PuttockThwaite::new(material, radius, a0)?.secant_stiffness(5e-3)?, k)))?;
-        if let Some(r) = e1 {
-            writeln!(
-                sm,
-                "- Fastest to 1%: {} ({} free DOFs, {:.1} s including meshing).",
-                r.label,
-                r.free_dofs,
-                r.total_s()
-            )?;
-        }
         for (name, group, line) in &target_lines {
-            if *name != "1%" && group.starts_with("the pair") {
+            if group.starts_with("the pair") {
                 writeln!(sm, "- {name} on the pair (errors with the reference's U added, every force): {line}")?;
             }
         }
@@ -2081,28 +2182,37 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::plateau_estimate;
+    use super::{plateau_estimate, remaining_change};
 
-    /// Goal: the plateau bound takes the g-refined value and adds the h_c
-    /// and g changes in magnitude, whatever their signs (a cancelling pair
-    /// must not shrink the bound). Exact arithmetic on binary fractions.
+    /// Goal: a monotone, shrinking sequence leaves its geometric remainder,
+    /// at least the last change; oscillating, growing or stalled levels
+    /// leave their band. Binary fractions, so exact.
     #[test]
-    fn plateau_bound_adds_both_changes() {
-        // Monotone h_c levels (2.0 -> 1.0 -> 1.25 is not; 0.5 -> 1.0 -> 1.25 is).
-        assert_eq!(plateau_estimate(0.5, 1.0, 1.25, 1.5), (1.5, 0.75));
-        assert_eq!(plateau_estimate(1.5, 1.0, 0.75, 1.5), (1.5, 0.75));
-        assert_eq!(plateau_estimate(1.0, 1.0, 1.0, 1.0), (1.0, 0.0));
+    fn remaining_change_follows_the_levels() {
+        // Ratio 1/4: remainder 1/3 of the last change, raised to the change.
+        assert_eq!(remaining_change(0.0, 1.0, 1.25), 0.25);
+        // Ratio 3/4: remainder 3 times the last change.
+        assert_eq!(remaining_change(0.0, 1.0, 1.75), 2.25);
+        assert_eq!(remaining_change(2.0, 1.0, 0.25), 2.25);
+        // Oscillating: the band (the larger change, here the first).
+        assert_eq!(remaining_change(2.0, 1.0, 1.25), 1.0);
+        // Growing: the band (the last change).
+        assert_eq!(remaining_change(0.75, 1.0, 1.5), 0.5);
+        // Stalled at the first change: the band.
+        assert_eq!(remaining_change(1.0, 1.0, 1.5), 0.5);
+        // Converged at the last change: the first change bounds it.
+        assert_eq!(remaining_change(0.5, 1.0, 1.0), 0.5);
     }
 
-    /// Goal: oscillating h_c levels take the larger change around the base
-    /// (the scatter band), not the last one, which may be the smaller: the
-    /// 0.5 mN levels of docs/verification.md §1b oscillate.
+    /// Goal: the plateau bound takes the g-refined value and adds the h_c
+    /// and g remainders in magnitude, whatever their signs (a cancelling
+    /// pair must not shrink the bound).
     #[test]
-    fn plateau_bound_takes_the_band_of_oscillating_levels() {
-        // Coarse 0.5 above the base, fine 0.25 above it: band 0.5 (the last
-        // change alone would give 0.25), plus the g change 0.25.
-        assert_eq!(plateau_estimate(1.5, 1.0, 1.25, 1.25), (1.25, 0.75));
-        // Coarse 0.25 above, fine 0.5 above: the band is the last change.
-        assert_eq!(plateau_estimate(1.25, 1.0, 1.5, 1.0), (1.0, 0.5));
+    fn plateau_bound_adds_both_remainders() {
+        // h_c: ratio 1/4 -> 0.25; g: oscillating, band 0.5.
+        assert_eq!(plateau_estimate(0.0, 1.0, 1.25, 1.5, 1.25), (1.25, 0.75));
+        // Mirrored signs give the same U.
+        assert_eq!(plateau_estimate(2.0, 1.0, 0.75, 0.5, 0.75), (0.75, 0.75));
+        assert_eq!(plateau_estimate(1.0, 1.0, 1.0, 1.0, 1.0), (1.0, 0.0));
     }
 }

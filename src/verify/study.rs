@@ -26,6 +26,17 @@ pub const PLATEAU_RADIUS_M: f64 = 0.4e-6;
 /// pays at 5 mN.
 pub const SMALL_PLATEAU_RADIUS_M: f64 = 0.126e-6;
 
+/// A size in m as nanometres for labels: whole nanometres without a
+/// decimal (the labels of the committed results), others with one.
+pub fn nm_text(x: f64) -> String {
+    let v = x * 1e9;
+    if (v - v.round()).abs() < 1e-6 {
+        format!("{v:.0}")
+    } else {
+        format!("{v:.1}")
+    }
+}
+
 fn default_plateau_radius() -> f64 {
     PLATEAU_RADIUS_M
 }
@@ -120,21 +131,14 @@ impl MeshSpec {
             MeshSpec::Graded { s } => format!("graded s={s}"),
             MeshSpec::Isotropic { hc } => format!("isotropic hc={:.0}nm", hc * 1e9),
             MeshSpec::Plateau { hc, g, dc } => {
-                // Whole nanometres keep the labels of the committed results.
-                let nm = hc * 1e9;
-                let hc = if (nm - nm.round()).abs() < 1e-6 {
-                    format!("{nm:.0}")
-                } else {
-                    format!("{nm:.1}")
-                };
                 if (dc - PLATEAU_RADIUS_M).abs() <= 1e-12 {
-                    format!("plateau hc={hc}nm g={g}")
+                    format!("plateau hc={}nm g={g}", nm_text(hc))
                 } else {
-                    format!("plateau hc={hc}nm g={g} dc={}um", dc * 1e6)
+                    format!("plateau hc={}nm g={g} dc={:.3}um", nm_text(hc), dc * 1e6)
                 }
             }
             MeshSpec::Tiered { hci, hc, g } => {
-                format!("tiered hc={:.1}/{:.0}nm g={g}", hci * 1e9, hc * 1e9)
+                format!("tiered hc={}/{}nm g={g}", nm_text(hci), nm_text(hc))
             }
             MeshSpec::Uniform { hu } => format!("uniform hu={:.2}um", hu * 1e6),
         }
@@ -356,6 +360,10 @@ pub struct Record {
     pub max_penetration_m: Vec<f64>,
     /// Other enforcements on the same factorised model.
     pub extra: Vec<EnforcementRun>,
+    /// Commit of the code that solved it (`latchfem verify` sets it;
+    /// records stored before it was kept carry their run's commit).
+    #[serde(default)]
+    pub commit: Option<String>,
 }
 
 impl Record {
@@ -444,6 +452,7 @@ pub fn solve(
         residual: vec![],
         max_penetration_m: vec![],
         extra: vec![],
+        commit: None,
     };
     for &f in forces {
         let r = model
