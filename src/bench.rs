@@ -31,7 +31,8 @@ pub struct BenchArgs {
     /// `--mesh-dir` on first use): `plateau:HC_NM:G` (the plateau family of
     /// `latchfem verify` §1b), `tiered:HCI_NM:HC_NM:G` (its tiered meshes)
     /// or `graded:S` (its graded family). Default: the cheapest pair
-    /// configuration certified to 0.1% (`FIG9_MESH`).
+    /// configuration certified to 0.1% that resolves every contact
+    /// half-width (`FIG9_MESH`).
     #[arg(long, default_value = FIG9_MESH, value_parser = parse_fig9_mesh)]
     pub fig9_mesh: crate::verify::study::MeshSpec,
     /// Skip the Fig. 9 sweep.
@@ -44,8 +45,11 @@ pub struct BenchArgs {
 
 /// The mesh of the Fig. 9 benchmark: the cheapest pair-quarter
 /// configuration of docs/verification.md whose error at 0.5, 5 and 10 mN,
-/// with the plateau reference's own U added, stays below 0.1% (§2, "0.1%
-/// on the pair"): the tiered mesh h_ci = 12.6 nm inside h_c = 40 nm,
+/// with the plateau reference's own U added, stays below 0.1%, among those
+/// with at least `RESOLVED_EDGE_ELEMENTS` (6) elements across every
+/// force's contact half-width (§2, "0.1% on the pair"; a coarser plateau
+/// mesh meets 0.1% at the three forces with 2.8 at 0.5 mN, by where its
+/// value falls): the tiered mesh h_ci = 12.6 nm inside h_c = 40 nm,
 /// g = 0.25 (max error 4.6e-4 against the reference, 8.6e-4 with its U;
 /// run of 2026-12-16 19:04 UTC at a35149b).
 pub const FIG9_MESH: &str = "tiered:12.6:40:0.25";

@@ -1420,6 +1420,21 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
     }
     std::fs::write(out.join("speed_error.csv"), &speed_csv)?;
     writeln!(md)?;
+    // Elements per half-width at the worst of a record's forces.
+    let half_widths: Vec<(f64, f64)> = conv_forces
+        .iter()
+        .map(|&f| {
+            contact_law::hertz_half_width(f / a0, radius, radius, &material, &material)
+                .map(|b| (f, b))
+        })
+        .collect::<Result<_, _>>()?;
+    let edge_min = |r: &Record| -> f64 {
+        r.forces_n
+            .iter()
+            .filter_map(|f| half_widths.iter().find(|x| (x.0 - f).abs() <= 1e-12 * f))
+            .map(|&(_, b)| r.config.mesh.edge_elements(b))
+            .fold(f64::INFINITY, f64::min)
+    };
     // The largest reference U that left a target unresolvable.
     let mut unresolvable = 0.0f64;
     // (target, scene group, result) for the summary.
@@ -1464,6 +1479,8 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
             };
             let certified = fastest(&|r| bound(r) <= target);
             let within = fastest(&|r| max_err(r) <= target);
+            let resolved =
+                fastest(&|r| bound(r) <= target && edge_min(r) >= study::RESOLVED_EDGE_ELEMENTS);
             let describe = |r: &Record| {
                 format!(
                     "{} ({} free DOFs, {:.1} s, max error {:.2e}; with the reference's U at most {:.2e})",
@@ -1479,12 +1496,37 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
                 format!("not resolvable: the reference's own estimate is {:.1e}", u)
             } else {
                 match (certified, within) {
-                    (Some(c), Some(w)) if w.total_s() < c.total_s() => format!(
-                        "**{}**; faster, inside the target against the reference but not with its U added: {}",
-                        describe(c),
-                        describe(w)
-                    ),
-                    (Some(c), _) => format!("**{}**", describe(c)),
+                    (Some(c), w) => {
+                        let mut t = format!("**{}**", describe(c));
+                        if let Some(w) = w.filter(|w| w.total_s() < c.total_s()) {
+                            write!(
+                                t,
+                                "; faster, inside the target against the reference but not with its U added: {}",
+                                describe(w)
+                            )?;
+                        }
+                        if edge_min(c) < study::RESOLVED_EDGE_ELEMENTS
+                            && target < study::UNRESOLVED_SCATTER
+                        {
+                            match resolved {
+                                Some(v) => write!(
+                                    t,
+                                    "; it has {:.1} elements per half-width at its worst force, so forces in between may miss the target; the fastest certified with at least {:.0} at every force: **{}**, {:.1} at worst",
+                                    edge_min(c),
+                                    study::RESOLVED_EDGE_ELEMENTS,
+                                    describe(v),
+                                    edge_min(v)
+                                )?,
+                                None => write!(
+                                    t,
+                                    "; it has {:.1} elements per half-width at its worst force, and no certified mesh of this run has {:.0} at every force",
+                                    edge_min(c),
+                                    study::RESOLVED_EDGE_ELEMENTS
+                                )?,
+                            }
+                        }
+                        t
+                    }
                     (None, Some(w)) => format!(
                         "none certified (error plus the reference's U below the target at every force); inside it against the reference alone: {}",
                         describe(w)
@@ -1528,7 +1570,20 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
         )?;
     }
     if !plateau_refs.is_empty() {
-        writeln!(md, "\nThe graded levels scatter by ±0.1-0.4% (§1b): a graded level inside a target is one that happens to sit inside it at these three forces, not one that converged there; the plateau and tiered meshes resolve the contact edges with h_c, and their errors are judged with the reference's U added.")?;
+        let range_of = |keep: &dyn Fn(&MeshSpec) -> bool| {
+            let v: Vec<f64> = speed_set
+                .iter()
+                .map(|&i| &all[i])
+                .filter(|r| keep(&r.config.mesh))
+                .map(edge_min)
+                .collect();
+            span(&v)
+        };
+        let eg = range_of(&|m| matches!(m, MeshSpec::Graded { .. }));
+        let ep = range_of(
+            &|m| matches!(m, MeshSpec::Plateau { dc, .. } if (dc - study::PLATEAU_RADIUS_M).abs() <= 1e-12),
+        );
+        writeln!(md, "\nMeshes with fewer than {:.0} elements across a half-width at some force (the graded levels: {:.1}-{:.1} at their worst force; the d_c = {:.1} µm plateaus: {:.1}-{:.1}, at 0.5 mN) scatter there by ±0.1-0.4% (§1b): inside a target below that scatter, such a mesh is one that happens to sit inside it at these three forces, not one that converged there, so the target lines also name the fastest certified mesh with at least {:.0} at every force (the default of `latchfem bench`).", study::RESOLVED_EDGE_ELEMENTS, eg.0, eg.1, study::PLATEAU_RADIUS_M * 1e6, ep.0, ep.1, study::RESOLVED_EDGE_ELEMENTS)?;
     }
     let mut et = Chart::new(
         "Max deflection error (0.5, 5, 10 mN) against wall time",
@@ -2182,7 +2237,38 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
 
 #[cfg(test)]
 mod tests {
+    use super::study::{MeshSpec, PLATEAU_RADIUS_M, SMALL_PLATEAU_RADIUS_M};
     use super::{plateau_estimate, remaining_change};
+
+    /// Goal: the size law behind "elements per half-width" follows
+    /// halfcyl.geo for each mesh kind: h_c inside a plateau, h_c + g·(d − d_c)
+    /// beyond it, the inner tier inside the outer one, the graded law from
+    /// the line, capped at h_f. Tolerances: a few roundings of 1e-16.
+    #[test]
+    fn size_law_per_mesh_kind() {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+        let p = MeshSpec::Plateau {
+            hc: 28e-9,
+            g: 0.25,
+            dc: PLATEAU_RADIUS_M,
+        };
+        assert!(close(p.size_at(0.3e-6), 28e-9));
+        assert!(close(p.size_at(0.5e-6), 28e-9 + 0.25 * 0.1e-6));
+        assert!(close(p.size_at(1.0), 5e-6));
+        assert!(close(p.edge_elements(0.25e-6), 0.25e-6 / 28e-9));
+        let t = MeshSpec::Tiered {
+            hci: 12.6e-9,
+            hc: 40e-9,
+            g: 0.25,
+        };
+        assert!(close(t.size_at(0.1e-6), 12.6e-9));
+        assert!(close(t.size_at(SMALL_PLATEAU_RADIUS_M + 40e-9), 22.6e-9));
+        assert!(close(t.size_at(0.3e-6), 40e-9));
+        assert!(close(t.size_at(0.6e-6), 40e-9 + 0.25 * 0.2e-6));
+        let g = MeshSpec::Graded { s: 2.0 };
+        assert!(close(g.size_at(0.1e-6), 14e-9 + 0.5 * 0.1e-6));
+        assert!(close(MeshSpec::Uniform { hu: 1e-6 }.size_at(0.0), 1e-6));
+    }
 
     /// Goal: a monotone, shrinking sequence leaves its geometric remainder,
     /// at least the last change; oscillating, growing or stalled levels

@@ -37,6 +37,20 @@ pub fn nm_text(x: f64) -> String {
     }
 }
 
+/// Elements across the contact half-width at its edge from which a mesh
+/// counts as resolving a force's patch (docs/verification.md §2): the 0.5
+/// mN family's coarsest level has 6.3 and the default plateau 9.0 at
+/// 5 mN, where the levels' changes are down to 1e-4-5e-4; with about 3-4
+/// (the graded family, 3.6; the default plateau at 0.5 mN, 2.8) they
+/// scatter by 1e-3-4e-3, so a mesh that meets a target there may miss it
+/// at forces in between.
+pub const RESOLVED_EDGE_ELEMENTS: f64 = 6.0;
+
+/// Relative scatter of the deflection on meshes below
+/// [`RESOLVED_EDGE_ELEMENTS`] (the graded levels of docs/verification.md
+/// §1: ±0.1-0.4%): targets at or above it are not threatened by it.
+pub const UNRESOLVED_SCATTER: f64 = 4e-3;
+
 fn default_plateau_radius() -> f64 {
     PLATEAU_RADIUS_M
 }
@@ -125,6 +139,28 @@ pub enum MeshSpec {
 }
 
 impl MeshSpec {
+    /// Element size of the cross-section at distance `d` (m) from the
+    /// contact line, m: the size law of `halfcyl.geo` (gmsh follows it to
+    /// within its meshing tolerance), capped at h_f.
+    pub fn size_at(&self, d: f64) -> f64 {
+        let law = |hc: f64, g: f64, dc: f64, hf: f64| (hc + g * (d - dc).max(0.0)).min(hf);
+        match *self {
+            MeshSpec::Graded { s } => law(GRADED_HC_M * s, GRADED_SLOPE * s, 0.0, 5e-6 * s),
+            MeshSpec::Isotropic { hc } => law(hc, 0.25, 0.0, 5e-6),
+            MeshSpec::Plateau { hc, g, dc } => law(hc, g, dc, 5e-6),
+            MeshSpec::Tiered { hci, hc, g } => {
+                law(hci, g, SMALL_PLATEAU_RADIUS_M, 5e-6).min(law(hc, g, PLATEAU_RADIUS_M, 5e-6))
+            }
+            MeshSpec::Uniform { hu } => hu,
+        }
+    }
+
+    /// Elements across a contact half-width `b` (m) at its edge: b over
+    /// the size at d = b.
+    pub fn edge_elements(&self, b: f64) -> f64 {
+        b / self.size_at(b)
+    }
+
     /// Short label.
     pub fn label(&self) -> String {
         match *self {
