@@ -298,6 +298,19 @@ fn config(n: u32, accel_g: f64, mu: f64) -> SimulationConfig {
     SimulationConfig::new(p, ContactLaw::paper_linear(), exc, ModelKind::TwoDof)
 }
 
+/// A threshold search for 5.9 ms pulses scanning `min_g` to `max_g` in
+/// `step_g` steps, edges to 0.1 g.
+fn scan(base: SimulationConfig, min_g: f64, max_g: f64, step_g: f64) -> threshold::ThresholdSearch {
+    let mut search = threshold::ThresholdSearch::new(base, 5.9e-3);
+    (
+        search.min_g,
+        search.max_g,
+        search.step_g,
+        search.resolution_g,
+    ) = (min_g, max_g, step_g, 0.1);
+    search
+}
+
 /// Undamped response of ÿ + ω²y = A sin(Ωt) on [0, T] (Ω = π/T), free
 /// vibration afterwards, from rest: (y, ẏ). Closed form (ω ≠ Ω).
 fn half_sine_response(omega: f64, a: f64, t_pulse: f64, t: f64) -> (f64, f64) {
@@ -793,13 +806,7 @@ fn threshold_search_brackets_the_windows() {
     let mut base = config(2, 0.0, 0.1);
     base.integrator = threshold::search_integrator();
     base.sample_interval_s = None;
-    let mut search = threshold::ThresholdSearch::new(base.clone(), 5.9e-3);
-    (
-        search.min_g,
-        search.max_g,
-        search.step_g,
-        search.resolution_g,
-    ) = (60.0, 120.0, 10.0, 0.1);
+    let mut search = scan(base.clone(), 60.0, 120.0, 10.0);
     let r = threshold::find_threshold(&search).unwrap();
     eprintln!(
         "design 2 threshold: {:?} ({} simulations)",
@@ -1002,13 +1009,7 @@ fn quasi_static_latch_reproduces_inertial_thresholds() {
                 base.contact = law.clone();
                 base.integrator = threshold::search_integrator();
                 base.latch_slip = slip;
-                let mut search = threshold::ThresholdSearch::new(base, 5.9e-3);
-                (
-                    search.min_g,
-                    search.max_g,
-                    search.step_g,
-                    search.resolution_g,
-                ) = (lo, hi, 10.0, 0.1);
+                let mut search = scan(base, lo, hi, 10.0);
                 search.points_per_round = Some(1);
                 threshold::find_threshold(&search).unwrap()
             })
@@ -1122,13 +1123,7 @@ fn quasi_static_latch_is_robust_over_the_sweep_parameters() {
         base.contact = law.clone();
         base.integrator = threshold::search_integrator();
         base.latch_slip = LatchSlip::QuasiStatic;
-        let mut search = threshold::ThresholdSearch::new(base.clone(), 5.9e-3);
-        (
-            search.min_g,
-            search.max_g,
-            search.step_g,
-            search.resolution_g,
-        ) = (5.0, 300.0, 20.0, 0.1);
+        let mut search = scan(base.clone(), 5.0, 300.0, 20.0);
         search.points_per_round = Some(1);
         let r = threshold::find_threshold(&search)
             .unwrap_or_else(|e| panic!("design {n}, mu {mu}, zeta {zeta}, {}: {e}", law.kind()));

@@ -184,11 +184,10 @@ struct Plan {
     /// neighbour, its finer g neighbour.
     plateau_ref: [(f64, f64); 5],
     /// The 0.5 mN reference meshes (h_c m, g), plateau radius
-    /// [`study::SMALL_PLATEAU_RADIUS_M`], solved at 0.5 mN only; empty in
+    /// [`study::SMALL_PLATEAU_RADIUS_M`], solved at 0.5 mN only, in the
+    /// order of `plateau_ref` (every mesh is a reference level); None in
     /// the quick run.
-    plateau_small: Vec<(f64, f64)>,
-    /// Their reference levels, as `plateau_ref`.
-    plateau_small_ref: [(f64, f64); 5],
+    plateau_small: Option<[(f64, f64); 5]>,
     /// Tiered meshes (inner h_c m, outer h_c m, g) of pair-quarter and
     /// plane-quarter TET10, solved at the three forces (§2); empty in the
     /// quick run.
@@ -214,8 +213,7 @@ impl Plan {
                 iso_hc: vec![],
                 plateau: vec![],
                 plateau_ref: [(0.0, 0.0); 5],
-                plateau_small: vec![],
-                plateau_small_ref: [(0.0, 0.0); 5],
+                plateau_small: None,
                 tiered: vec![],
                 uniform_hu: vec![4e-6],
                 ansys_hu: 4e-6,
@@ -247,20 +245,13 @@ impl Plan {
                     (28e-9, 0.125),
                 ],
                 // h_c and d_c of the 5 mN base scaled by sqrt(0.1), with b.
-                plateau_small: vec![
+                plateau_small: Some([
                     (12.6e-9, 0.25),
                     (8.9e-9, 0.25),
                     (6.3e-9, 0.25),
                     (8.9e-9, 0.5),
                     (8.9e-9, 0.125),
-                ],
-                plateau_small_ref: [
-                    (12.6e-9, 0.25),
-                    (8.9e-9, 0.25),
-                    (6.3e-9, 0.25),
-                    (8.9e-9, 0.5),
-                    (8.9e-9, 0.125),
-                ],
+                ]),
                 tiered: vec![(12.6e-9, 40e-9, 0.25), (12.6e-9, 28e-9, 0.25)],
                 uniform_hu: vec![3e-6, 1.83e-6],
                 ansys_hu: 1.83e-6,
@@ -862,7 +853,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
         let small_f = conv_forces[0];
         let ds = study::SMALL_PLATEAU_RADIUS_M;
         let mut idx_small = Vec::new();
-        for &(hc, g) in &plan.plateau_small {
+        for &(hc, g) in plan.plateau_small.iter().flatten() {
             let cfg = tet10(scene, MeshSpec::Plateau { hc, g, dc: ds }, a0);
             idx_small.push(solve(cfg, &[small_f], &[], &mut all)?);
         }
@@ -873,13 +864,11 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
                 .expect("plateau_ref levels are members of plateau")
         };
         let [c, b, h, gc, gg] = plan.plateau_ref.map(|l| find(&idx, l, dc));
-        let small = if idx_small.is_empty() {
-            None
-        } else {
-            let [c, b, h, gc, gg] = plan.plateau_small_ref.map(|l| find(&idx_small, l, ds));
+        let small = plan.plateau_small.map(|levels| {
+            let [c, b, h, gc, gg] = levels.map(|l| find(&idx_small, l, ds));
             let d = |i: usize| all[i].deflection_m[0];
-            Some(plateau_estimate(d(c), d(b), d(h), d(gc), d(gg)))
-        };
+            plateau_estimate(d(c), d(b), d(h), d(gc), d(gg))
+        });
         let mut general_small = None;
         let extrapolation = (0..conv_forces.len())
             .map(|j| {
@@ -1217,18 +1206,16 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
         let (b5, b10) = (b_at(5e-3)?, b_at(10e-3)?);
         let h_edge = study::GRADED_HC_M + study::GRADED_SLOPE * b5;
         let b05 = b_at(conv_forces[0])?;
-        let small_text = if plan.plateau_small.is_empty() {
-            String::new()
-        } else {
-            format!(
+        let small_text = match plan.plateau_small {
+            None => String::new(),
+            Some(_) => format!(
                 ", so 0.5 mN has its own family with d_c = {:.3} µm and h_c, d_c scaled by √0.1 like b",
                 study::SMALL_PLATEAU_RADIUS_M * 1e6
-            )
+            ),
         };
-        let small_levels = if plan.plateau_small.is_empty() {
-            String::new()
-        } else {
-            format!(", {} for 0.5 mN", levels_text(&plan.plateau_small_ref))
+        let small_levels = match &plan.plateau_small {
+            None => String::new(),
+            Some(l) => format!(", {} for 0.5 mN", levels_text(l)),
         };
         writeln!(md, "The graded family puts the contact edge (d = b) in elements of about h_c + g·b ({:.0} nm at s = 1, {:.1} per half-width at 5 mN, b = {:.0} nm) at every level, so its levels scatter instead of converging; the far size, the axial layers and the free end do not matter (≤ 1e-5, measured one parameter at a time in [plateau.md]({prefix}plateau.md)). The plateau meshes keep h = h_c up to d = d_c, then grow with slope g to 5 µm, 18 layers: d_c = {:.1} µm holds the whole patch up to 10 mN (b = {:.0} nm) and serves all three forces; at 0.5 mN (b = {:.0} nm) its h_c leaves only {:.1} elements per half-width (h_c = {:.0} nm){small_text}. Reference per force: the g-refined solve, with U the sum of what remains of h_c and of g after three levels each (`remaining_change`): for monotone, shrinking changes the geometric remainder |d₂|·r/(1 − r) of the last change d₂ at ratio r = |d₂/d₁| (at least |d₂|), and where the levels oscillate, grow or stall the band max(|d₁|, |d₂|), since no rate can be read off; a bound read off the levels, not a fit. Levels (h_c coarser, base, finer; g coarser, base, finer): {} for 5 and 10 mN{small_levels}.\n",
             h_edge * 1e9,
@@ -1552,8 +1539,8 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<()> {
             b_of(conv_forces[1])? / plan.plateau_ref[1].0,
             b_of(conv_forces[2])? / plan.plateau_ref[1].0,
         ];
-        if !plan.plateau_small.is_empty() {
-            per.push(b_of(conv_forces[0])? / plan.plateau_small_ref[1].0);
+        if let Some(l) = &plan.plateau_small {
+            per.push(b_of(conv_forces[0])? / l[1].0);
         }
         let (e0, e1) = span(&per);
         writeln!(

@@ -224,6 +224,18 @@ impl Config {
     pub fn mesh_params(&self) -> Vec<(String, String)> {
         let a = self.length_m;
         let mut p: Vec<(&str, f64)> = vec![("a", a), ("wc", 6e-6)];
+        // The plateau size law (h_f = 5 µm, 18 layers at the default length).
+        let plateau = |hc: f64, g: f64, dc: f64| {
+            let nz = (18.0 * (a / DEFAULT_LENGTH_M).sqrt()).round().max(2.0);
+            [
+                ("hc", hc),
+                ("g", g),
+                ("hf", 5e-6),
+                ("nz", nz),
+                ("zratio", 8.0),
+                ("dc", dc),
+            ]
+        };
         match self.mesh {
             MeshSpec::Graded { s } => {
                 // More layers for longer cylinders, so that the layer
@@ -240,29 +252,10 @@ impl Config {
             MeshSpec::Isotropic { hc } => {
                 p.extend([("mode", 1.0), ("hc", hc), ("g", 0.25), ("hf", 5e-6)]);
             }
-            MeshSpec::Plateau { hc, g, dc } => {
-                let nz = (18.0 * (a / DEFAULT_LENGTH_M).sqrt()).round().max(2.0);
-                p.extend([
-                    ("hc", hc),
-                    ("g", g),
-                    ("hf", 5e-6),
-                    ("nz", nz),
-                    ("zratio", 8.0),
-                    ("dc", dc),
-                ]);
-            }
+            MeshSpec::Plateau { hc, g, dc } => p.extend(plateau(hc, g, dc)),
             MeshSpec::Tiered { hci, hc, g } => {
-                let nz = (18.0 * (a / DEFAULT_LENGTH_M).sqrt()).round().max(2.0);
-                p.extend([
-                    ("hc", hc),
-                    ("g", g),
-                    ("hf", 5e-6),
-                    ("nz", nz),
-                    ("zratio", 8.0),
-                    ("dc", PLATEAU_RADIUS_M),
-                    ("hci", hci),
-                    ("dci", SMALL_PLATEAU_RADIUS_M),
-                ]);
+                p.extend(plateau(hc, g, PLATEAU_RADIUS_M));
+                p.extend([("hci", hci), ("dci", SMALL_PLATEAU_RADIUS_M)]);
             }
             MeshSpec::Uniform { hu } => p.extend([("mode", 2.0), ("hu", hu)]),
         }
