@@ -687,3 +687,90 @@ fn regularised_rows_are_the_rows_at_the_smallest_gap() {
         overlap - touch
     );
 }
+
+/// Goal: a batch of loads (`solve_many`: the iterations one after the
+/// other, the recovery solves as one multi-right-hand-side solve) gives
+/// the answers of the same loads solved one by one, for every
+/// enforcement, and a load outside the candidates' reach still solves.
+/// Mesh: pair_quarter_small_tet10 at 0.1-10 mN (physical).
+/// Tolerance: both paths solve the same equations with the same factor;
+/// the multi-RHS triangular solve sums in another order, so they agree to
+/// round-off amplified by the condition of the system (~1e-10 relative on
+/// u, measured at or below 3.3e-15); the active sets are identical.
+#[test]
+fn batched_loads_equal_loads_one_by_one() {
+    let (m, mut s) = quarter("pair_quarter_small_tet10.msh", false);
+    let forces = [0.1e-3, 1e-3, 2e-3, 5e-3, 10e-3];
+    let fs: Vec<Vec<f64>> = forces.iter().map(|f| load(&m, f / 4.0)).collect();
+    for enf in [
+        Enforcement::Exact,
+        Enforcement::Penalty { factor: 1.0 },
+        Enforcement::Augmented {
+            factor: 1.0,
+            ftoln: 0.1,
+        },
+    ] {
+        s.reset_active_set();
+        let one: Vec<_> = fs
+            .iter()
+            .map(|f| s.solve(f, enf, ContactOptions::default()).unwrap())
+            .collect();
+        s.reset_active_set();
+        let many = s.solve_many(&fs, enf, ContactOptions::default()).unwrap();
+        assert_eq!(many.len(), fs.len());
+        for (k, ((u1, r1), (u2, r2))) in one.iter().zip(&many).enumerate() {
+            let scale = u1.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
+            let diff = u1
+                .iter()
+                .zip(u2)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f64, f64::max);
+            println!(
+                "{enf:?} F = {}: relative difference {:.1e}",
+                forces[k],
+                diff / scale
+            );
+            assert!(
+                diff <= 1e-10 * scale,
+                "{enf:?} F = {}: |u_batch − u_single| = {diff:.2e} of {scale:.2e}",
+                forces[k]
+            );
+            assert_eq!(r1.active_points, r2.active_points, "{enf:?} active set");
+            let d1 = deflection(&m, u1, true);
+            let d2 = deflection(&m, u2, true);
+            assert!((d1 - d2).abs() <= 1e-10 * d1, "{enf:?}: {d1} vs {d2}");
+        }
+    }
+    // A load in another direction (not a multiple of the last one, so its
+    // own load solve) in the same batch still matches.
+    let mut mixed = fs.clone();
+    let mut tilted = vec![0.0; 3 * m.n_nodes()];
+    fem::surface::add_total_force(&m, "load_b", [0.0, -0.5e-3, 0.1e-3], &mut tilted).unwrap();
+    mixed.push(tilted);
+    s.reset_active_set();
+    let many = s
+        .solve_many(&mixed, Enforcement::Exact, ContactOptions::default())
+        .unwrap();
+    let (u1, _) = s
+        .solve(&mixed[5], Enforcement::Exact, ContactOptions::default())
+        .unwrap();
+    let d1 = deflection(&m, &u1, true);
+    let d2 = deflection(&m, &many[5].0, true);
+    assert!((d1 - d2).abs() <= 1e-10 * d1, "{d1} vs {d2}");
+}
+
+/// Goal: bad loads in a batch are refused like a single bad load.
+#[test]
+fn batched_non_finite_load_is_an_error() {
+    let (m, mut s) = quarter("pair_quarter_small_tet10.msh", false);
+    let mut f = load(&m, 1e-3);
+    f[0] = f64::NAN;
+    let e = s
+        .solve_many(
+            &[load(&m, 1e-3), f],
+            Enforcement::Exact,
+            ContactOptions::default(),
+        )
+        .unwrap_err();
+    assert!(matches!(e, FemError::NonFinite { .. }), "{e}");
+}

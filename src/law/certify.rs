@@ -7,7 +7,7 @@
 use std::time::Instant;
 
 use anyhow::Context;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::design::{scene, scene_kind, DesignMesh};
 use super::request::LawRequest;
@@ -26,7 +26,7 @@ pub fn ladder(k: usize) -> f64 {
 pub const TANGENT_STEP: f64 = 0.01;
 
 /// One solved level.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Level {
     /// Size scale (1: the certified law).
     pub scale: f64,
@@ -56,7 +56,7 @@ pub struct Level {
 }
 
 /// One force's solve on a level.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ForceSolve {
     /// The contact block (as in result.json).
     #[serde(flatten)]
@@ -64,12 +64,13 @@ pub struct ForceSolve {
     /// Deflection at the centre of the loaded face, m (None: the scene
     /// has no centre output).
     pub deflection_centre_m: Option<f64>,
-    /// Wall time of this load's contact solve, s.
+    /// This load's share of the level's batched contact solve (the
+    /// batch's wall time over its loads, the tangents' included), s.
     pub solve_s: f64,
 }
 
 /// Why the refinement stopped.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Stop {
     /// Every bound is below the tolerance.
     Certified,
@@ -80,7 +81,7 @@ pub enum Stop {
 }
 
 /// The certified answer at the finest level solved.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Certified {
     /// The levels solved, coarse to fine.
     pub levels: Vec<Level>,
@@ -168,30 +169,39 @@ fn solve_level(
     progress(&format!("factorising s = {:.2}", mesh.scale));
     let mut model = crate::scene::contact_model_for(&ls, Some(fmax))
         .with_context(|| format!("building the contact model of level s = {:.3}", mesh.scale))?;
+    // Every force and its tangent's F(1 ± ε), in ascending order (each
+    // load warm-starts from the one before), solved as one batch.
+    let loads: Vec<f64> = req
+        .forces_n
+        .iter()
+        .flat_map(|&f| [f * (1.0 - TANGENT_STEP), f, f * (1.0 + TANGENT_STEP)])
+        .collect();
+    progress(&format!(
+        "s = {:.2}: {} loads ({} forces and their tangents)",
+        mesh.scale,
+        loads.len(),
+        req.forces_n.len()
+    ));
+    let solved = model.solve_total_forces(&ls, &loads)?;
     let mut d = Vec::new();
     let mut solves = Vec::new();
     let mut tan = Vec::new();
-    let deflection =
-        |model: &mut crate::scene::ContactModel, f: f64| -> anyhow::Result<(f64, ForceSolve)> {
-            let r = model.solve_total_force(&ls, f)?;
-            let d = crate::scene::deflection(&ls, &r.u)?
+    for (k, &f) in req.forces_n.iter().enumerate() {
+        let mut dk = [0.0; 3];
+        for (q, r) in solved[3 * k..3 * k + 3].iter().enumerate() {
+            dk[q] = crate::scene::deflection(&ls, &r.u)?
                 .context("the design scene has a deflection")?;
-            let solve = ForceSolve {
-                deflection_centre_m: crate::scene::centre_deflection(&ls, &r.u)?,
-                summary: r.summary,
-                solve_s: r.time_s,
-            };
-            Ok((d, solve))
-        };
-    for &f in &req.forces_n {
-        progress(&format!("s = {:.2}: F = {:.3} mN", mesh.scale, f * 1e3));
-        let (di, si) = deflection(&mut model, f)?;
-        d.push(di);
-        solves.push(si);
-        let (dp, _) = deflection(&mut model, f * (1.0 + TANGENT_STEP))?;
-        let (dm, _) = deflection(&mut model, f * (1.0 - TANGENT_STEP))?;
-        tan.push(2.0 * TANGENT_STEP * f / (dp - dm));
+        }
+        let r = &solved[3 * k + 1];
+        solves.push(ForceSolve {
+            deflection_centre_m: crate::scene::centre_deflection(&ls, &r.u)?,
+            summary: r.summary.clone(),
+            solve_s: r.time_s,
+        });
+        d.push(dk[1]);
+        tan.push(2.0 * TANGENT_STEP * f / (dk[2] - dk[0]));
     }
+    drop(solved);
     let elastic = super::design::contact_elastic(&req.material)?;
     let edge = req
         .forces_n

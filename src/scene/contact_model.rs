@@ -166,11 +166,57 @@ impl ContactModel {
         let t = std::time::Instant::now();
         let f = load_vector(ls, scale)?;
         let (u, report) = self.solver.solve(&f, self.enforcement, self.options)?;
-        let reaction = self.solver.reaction(&u, &f);
+        Ok(self.result(ls, &f, u, report, t.elapsed().as_secs_f64()))
+    }
+
+    /// Solves the scene's loads scaled to each physical total force of
+    /// `forces_n` (N), with the recovery solves batched
+    /// ([`fem::contact::ContactSolver::solve_many`]); the answers are those
+    /// of [`Self::solve_total_force`] one after the other, to round-off.
+    /// Each result's time is the batch's wall time shared equally.
+    pub fn solve_total_forces(
+        &mut self,
+        ls: &LoadedScene,
+        forces_n: &[f64],
+    ) -> Result<Vec<ContactLoadResult>, fem::FemError> {
+        let t = std::time::Instant::now();
+        let mut fs = Vec::with_capacity(forces_n.len());
+        for &force in forces_n {
+            let scale = scale_for_total_force(ls, force).ok_or_else(|| {
+                fem::FemError::InvalidParameter {
+                    name: format!("{}: [[load]]", ls.path.display()),
+                    value: "no force load".into(),
+                    expected: "a force load to scale to the total force".into(),
+                }
+            })?;
+            fs.push(load_vector(ls, scale)?);
+        }
+        let solved = self
+            .solver
+            .solve_many(&fs, self.enforcement, self.options)?;
+        let share = t.elapsed().as_secs_f64() / forces_n.len().max(1) as f64;
+        Ok(fs
+            .iter()
+            .zip(solved)
+            .map(|(f, (u, report))| self.result(ls, f, u, report, share))
+            .collect())
+    }
+
+    /// The reaction, force balance, half-width and contact block of one
+    /// solved load.
+    fn result(
+        &self,
+        ls: &LoadedScene,
+        f: &[f64],
+        u: Vec<f64>,
+        report: fem::contact::ContactReport,
+        time_s: f64,
+    ) -> ContactLoadResult {
+        let reaction = self.solver.reaction(&u, f);
         // Force balance of the bodies held by contact, along the applied
         // load. (Across the load, the symmetry planes carry the lateral
         // resultant of the pressure of a quarter model.)
-        let balance = fem::contact::force_balance(&self.bodies, &f, report.contact_force);
+        let balance = fem::contact::force_balance(&self.bodies, f, report.contact_force);
         let half_width_m = match &ls.scene.output.half_width {
             Some(h) => {
                 let along = axis(&h.along).expect("validated");
@@ -215,12 +261,12 @@ impl ContactModel {
                 .map(super::outputs::IterationLine::from)
                 .collect(),
         };
-        Ok(ContactLoadResult {
+        ContactLoadResult {
             u,
             reaction,
             report,
             summary,
-            time_s: t.elapsed().as_secs_f64(),
-        })
+            time_s,
+        }
     }
 }

@@ -38,6 +38,8 @@
 //! Rows outside the candidates are checked on the recovered u; one that
 //! would penetrate joins the iteration with its column solved in full.
 
+mod batch;
+
 use super::active_set::{self, pressures, IterationRecord, Load};
 use super::condensed::{dot_sparse, Condensed, SparseRow};
 use super::enforcement::{
@@ -436,20 +438,7 @@ impl ContactSolver {
             )?;
             let (u_f, z, s) = self.recover(&b, &load, &conv)?;
             solves += s;
-            // Rows outside the tracked set, checked on the recovered u.
-            let violated: Vec<usize> = (0..self.ops.rows.len())
-                .filter(|&j| !self.cond.tracked(j))
-                .filter(|&j| {
-                    let g = (dot_sparse(&self.rows_free[j], &u_f)
-                        + self.shift[j]
-                        + self.ops.rows[j].g0)
-                        / self.ops.rows[j].area;
-                    match enforcement {
-                        Enforcement::Exact => g < -ACTIVATION_PENETRATION * self.ops.rows[j].depth,
-                        _ => g < 0.0,
-                    }
-                })
-                .collect();
+            let violated = self.violated_rows(&u_f, enforcement);
             if violated.is_empty() {
                 let mut it = conv.iterate;
                 it.z = z;
@@ -465,6 +454,21 @@ impl ContactSolver {
         }
     }
 
+    /// Rows outside the tracked set that the recovered `u_f` violates.
+    pub(super) fn violated_rows(&self, u_f: &[f64], enforcement: Enforcement) -> Vec<usize> {
+        (0..self.ops.rows.len())
+            .filter(|&j| !self.cond.tracked(j))
+            .filter(|&j| {
+                let g = (dot_sparse(&self.rows_free[j], u_f) + self.shift[j] + self.ops.rows[j].g0)
+                    / self.ops.rows[j].area;
+                match enforcement {
+                    Enforcement::Exact => g < -ACTIVATION_PENETRATION * self.ops.rows[j].depth,
+                    _ => g < 0.0,
+                }
+            })
+            .collect()
+    }
+
     /// u_f = K̂⁻¹ (b + Σ_k G_kᵀ z_k), with the condensed unknowns refined
     /// by the residuals of their equations evaluated with the recovered u
     /// (the springs of C0 are stiff, so a small error in z_c would leave a
@@ -477,36 +481,13 @@ impl ContactSolver {
         conv: &active_set::Converged,
     ) -> Result<(Vec<f64>, Vec<f64>, usize)> {
         let it = &conv.iterate;
-        let na = it.active.len();
         let mut z = it.z.clone();
         let mut u_f = self.recover_once(b, &it.unknowns, &z)?;
         let mut solves = 1;
-        let scale = z.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
         for _ in 0..MAX_CORRECTIONS {
-            let mut e: Vec<f64> = it
-                .unknowns
-                .iter()
-                .enumerate()
-                .map(|(p, &j)| {
-                    let gu = dot_sparse(&self.rows_free[j], &u_f);
-                    if p < na {
-                        let mut v = gu + self.shift[j] + self.ops.rows[j].g0;
-                        if load.penalty {
-                            v += load.area[j] / load.eps[j] * (z[p] - conv.lambda_bar[j]);
-                        }
-                        -v
-                    } else {
-                        -(gu - z[p] / self.rho[p - na])
-                    }
-                })
-                .collect();
-            if it.lu.solve(&mut e, "the condensed contact system").is_err() {
-                return Err(FemError::ContactUnsupported { active: na });
-            }
-            let de = e.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
-            if de <= CORRECTION_ROUNDOFF * scale {
+            let Some(e) = self.correction(load, conv, &z, &u_f)? else {
                 break;
-            }
+            };
             for p in 0..z.len() {
                 z[p] += e[p];
             }
@@ -516,13 +497,56 @@ impl ContactSolver {
         Ok((u_f, z, solves))
     }
 
-    fn recover_once(&self, b: &[f64], unknowns: &[usize], z: &[f64]) -> Result<Vec<f64>> {
+    /// The correction of the condensed unknowns `z` from the residuals of
+    /// their equations evaluated with the recovered `u_f`; None when it is
+    /// below round-off ([`CORRECTION_ROUNDOFF`]).
+    pub(super) fn correction(
+        &self,
+        load: &Load<'_>,
+        conv: &active_set::Converged,
+        z: &[f64],
+        u_f: &[f64],
+    ) -> Result<Option<Vec<f64>>> {
+        let it = &conv.iterate;
+        let na = it.active.len();
+        let scale = it.z.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
+        let mut e: Vec<f64> = it
+            .unknowns
+            .iter()
+            .enumerate()
+            .map(|(p, &j)| {
+                let gu = dot_sparse(&self.rows_free[j], u_f);
+                if p < na {
+                    let mut v = gu + self.shift[j] + self.ops.rows[j].g0;
+                    if load.penalty {
+                        v += load.area[j] / load.eps[j] * (z[p] - conv.lambda_bar[j]);
+                    }
+                    -v
+                } else {
+                    -(gu - z[p] / self.rho[p - na])
+                }
+            })
+            .collect();
+        if it.lu.solve(&mut e, "the condensed contact system").is_err() {
+            return Err(FemError::ContactUnsupported { active: na });
+        }
+        let de = e.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
+        Ok((de > CORRECTION_ROUNDOFF * scale).then_some(e))
+    }
+
+    /// The right-hand side b + Σ G_kᵀ z_k of the recovery.
+    pub(super) fn recovery_rhs(&self, b: &[f64], unknowns: &[usize], z: &[f64]) -> Vec<f64> {
         let mut u_f = b.to_vec();
         for (p, &j) in unknowns.iter().enumerate() {
             for &(i, c) in &self.rows_free[j] {
                 u_f[i] += c * z[p];
             }
         }
+        u_f
+    }
+
+    fn recover_once(&self, b: &[f64], unknowns: &[usize], z: &[f64]) -> Result<Vec<f64>> {
+        let mut u_f = self.recovery_rhs(b, unknowns, z);
         self.model.sys.solve_reduced(&mut u_f, 1)?;
         Ok(u_f)
     }
