@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use super::checks::Check;
 use super::references::References;
+use crate::law::{certify, certify::Certified, LawRequest};
 use crate::study::{self, Config, Record};
 use crate::sysinfo;
 use fem::contact::Enforcement;
@@ -34,9 +35,41 @@ pub struct RunInfo {
     pub reused: bool,
 }
 
+/// One length of §5 certified through the path of `latchfem law`, as
+/// `verify.json` stores it.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct LengthLaw {
+    /// Full contact length, m.
+    pub length_m: f64,
+    /// Forces, N.
+    pub forces_n: Vec<f64>,
+    /// The relative bound asked for at every force.
+    pub tolerance: f64,
+    /// The finest size scale allowed.
+    pub min_scale: f64,
+    /// Commit of the binary that certified it.
+    pub commit: Option<String>,
+    /// Solver fingerprint of that binary.
+    pub solver_fingerprint: Option<String>,
+    /// Wall time of the certification, s (as measured when it ran).
+    pub total_s: f64,
+    /// The levels, bounds and why the refinement stopped.
+    pub certified: Certified,
+}
+
+impl LengthLaw {
+    fn answers(&self, req: &LawRequest) -> bool {
+        self.length_m == req.length_m
+            && self.forces_n == req.forces_n
+            && self.tolerance == req.tolerance
+            && self.min_scale == req.min_scale
+    }
+}
+
 /// The records of an earlier run and where new solves find their meshes.
 pub struct Cache {
     previous: Vec<Record>,
+    previous_laws: Vec<LengthLaw>,
     mesh_dir: PathBuf,
     /// The run the records come from (this one without `--reuse`).
     pub run: RunInfo,
@@ -51,6 +84,8 @@ struct Stored {
     commit: Option<String>,
     #[serde(default)]
     solver_fingerprint: Option<String>,
+    #[serde(default)]
+    length_laws: Vec<LengthLaw>,
 }
 
 impl Cache {
@@ -63,6 +98,7 @@ impl Cache {
             reused: reuse,
         };
         let mut previous = Vec::new();
+        let mut previous_laws = Vec::new();
         if reuse {
             let p = out.join("verify.json");
             let text = std::fs::read_to_string(&p)
@@ -77,12 +113,59 @@ impl Cache {
                 .unwrap_or_else(|| "not recorded in verify.json".to_string());
             run.fingerprint = prev.solver_fingerprint;
             previous = prev.records;
+            previous_laws = prev.length_laws;
         }
         Ok(Cache {
             previous,
+            previous_laws,
             mesh_dir: mesh_dir.to_path_buf(),
             run,
         })
+    }
+
+    /// Where new solves find and make their meshes.
+    pub fn mesh_dir(&self) -> &Path {
+        &self.mesh_dir
+    }
+
+    /// The stored certified law of `req` (same length, forces, tolerance
+    /// and finest scale), or a new certification.
+    pub fn law(&self, req: &LawRequest) -> anyhow::Result<LengthLaw> {
+        eprintln!(
+            "verify: law a = {:.1} um, tolerance {:.0e}, min scale {} ...",
+            req.length_m * 1e6,
+            req.tolerance,
+            req.min_scale
+        );
+        let l = match self.previous_laws.iter().find(|l| l.answers(req)) {
+            Some(l) => l.clone(),
+            None => {
+                let t = std::time::Instant::now();
+                let certified = certify::certify(req, &|m: &str| eprintln!("  law: {m}"))
+                    .with_context(|| format!("certifying a = {:e} m", req.length_m))?;
+                LengthLaw {
+                    length_m: req.length_m,
+                    forces_n: req.forces_n.clone(),
+                    tolerance: req.tolerance,
+                    min_scale: req.min_scale,
+                    commit: Some(sysinfo::COMMIT.to_string()),
+                    solver_fingerprint: Some(sysinfo::SOLVER_FINGERPRINT.to_string()),
+                    total_s: t.elapsed().as_secs_f64(),
+                    certified,
+                }
+            }
+        };
+        let f = l.certified.finest();
+        eprintln!(
+            "  {} levels, finest s = {:.2} ({} free DOFs), {:.1} s; worst bound {:?}; {:?}",
+            l.certified.levels.len(),
+            f.scale,
+            f.free_dofs,
+            l.total_s,
+            l.certified.worst_relative(),
+            l.certified.stop
+        );
+        Ok(l)
     }
 
     /// The stored record of `cfg` at these forces and enforcements, or a
@@ -136,6 +219,7 @@ pub fn write_json(
     out: &Path,
     run: &RunInfo,
     records: &[Record],
+    laws: &[LengthLaw],
     refs: &References,
     checks: &[Check],
 ) -> anyhow::Result<()> {
@@ -145,6 +229,7 @@ pub fn write_json(
         commit: &'a str,
         solver_fingerprint: Option<&'a str>,
         records: &'a [Record],
+        length_laws: &'a [LengthLaw],
         references: Vec<&'a super::references::Reference>,
         length_references: Vec<&'a super::references::Reference>,
         checks: &'a [Check],
@@ -154,6 +239,7 @@ pub fn write_json(
         commit: &run.commit,
         solver_fingerprint: run.fingerprint.as_deref(),
         records,
+        length_laws: laws,
         references: refs.graded.values().collect(),
         length_references: refs.lengths.iter().map(|x| &x.1).collect(),
         checks,

@@ -297,14 +297,24 @@ fn laws(d: &LawsData, ctx: &Context, checks: &mut Checks) {
         // The laws gate at the scene's length (the design the user checks);
         // at the other lengths of the study they are findings.
         let gate = l.is_default();
-        checks.push(
-            format!("length.{tag}.estimate"),
-            wu <= ctx.plan.length_tol,
-            format!("{:.2e}", wu),
-            format!("<= {:.0e}", ctx.plan.length_tol),
-            "the FEM values the laws are judged against must be converged well below the laws' errors (the laws' tolerances below add U); gating at the scene's length",
-            gate,
-        );
+        match &l.path {
+            None => checks.push(
+                format!("length.{tag}.estimate"),
+                wu <= ctx.plan.length_tol,
+                format!("{:.2e}", wu),
+                format!("<= {:.0e}", ctx.plan.length_tol),
+                "the FEM values the laws are judged against must be converged well below the laws' errors (the laws' tolerances below add U); gating at the scene's length",
+                gate,
+            ),
+            Some(p) => checks.push(
+                format!("length.{tag}.certified"),
+                p.certified && wu <= ctx.plan.law_tol,
+                format!("{:.2e} ({})", wu, p.stop),
+                format!("<= {:.0e}", ctx.plan.law_tol),
+                "every row of the length study lies inside its own bound from the certified path of `latchfem law`, and that bound is below the study's tolerance (the issue's 0.2% in the full run)",
+                true,
+            ),
+        }
         checks.push(
             format!("laws.{tag}.eq3"),
             wpt <= 0.15 + wu,

@@ -45,12 +45,27 @@ pub struct HeaderData {
 /// Collects the head's facts.
 pub fn analyse(ctx: &Context, run: &RunInfo) -> HeaderData {
     let all = &ctx.solved.records;
+    // (commit, label, fingerprint) of every record and certified length.
+    let mut solves: Vec<(&str, String, Option<&str>)> = all
+        .iter()
+        .map(|r| {
+            (
+                r.commit.as_deref().unwrap_or(run.commit.as_str()),
+                r.label.clone(),
+                r.solver_fingerprint.as_deref(),
+            )
+        })
+        .collect();
+    for l in &ctx.solved.lengths {
+        solves.push((
+            l.commit.as_deref().unwrap_or(run.commit.as_str()),
+            format!("the length study's a = {:.0} µm law", l.length_m * 1e6),
+            l.solver_fingerprint.as_deref(),
+        ));
+    }
     let mut by_commit: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
-    for (i, r) in all.iter().enumerate() {
-        by_commit
-            .entry(r.commit.as_deref().unwrap_or(run.commit.as_str()))
-            .or_default()
-            .push(i);
+    for (i, x) in solves.iter().enumerate() {
+        by_commit.entry(x.0).or_default().push(i);
     }
     let same = |fp: Option<&str>| match (fp, run.fingerprint.as_deref()) {
         (Some(a), Some(b)) => Some(a == b),
@@ -60,10 +75,7 @@ pub fn analyse(ctx: &Context, run: &RunInfo) -> HeaderData {
         .iter()
         .filter(|(c, _)| **c != run.commit.as_str())
         .map(|(c, idx)| {
-            let fps: Vec<Option<&str>> = idx
-                .iter()
-                .map(|&i| all[i].solver_fingerprint.as_deref())
-                .collect();
+            let fps: Vec<Option<&str>> = idx.iter().map(|&i| solves[i].2).collect();
             let one = fps
                 .first()
                 .copied()
@@ -71,7 +83,7 @@ pub fn analyse(ctx: &Context, run: &RunInfo) -> HeaderData {
                 .filter(|f| fps.iter().all(|x| *x == Some(f)));
             Later {
                 commit: c.to_string(),
-                labels: idx.iter().map(|&i| all[i].label.clone()).collect(),
+                labels: idx.iter().map(|&i| solves[i].1.clone()).collect(),
                 same_solver: same(one),
             }
         })

@@ -45,6 +45,44 @@ pub struct Length {
     pub uk: f64,
     /// Eq. (3)'s secant at 5 mN, N/m.
     pub kpt: f64,
+    /// How the study's certified path solved this length (None: the
+    /// default length, from §1's family).
+    pub path: Option<LawPath>,
+}
+
+/// What the certified path of `latchfem law` did for one length.
+pub struct LawPath {
+    /// Size scales of the levels, coarse to fine.
+    pub scales: Vec<f64>,
+    /// Free DOFs of the finest level.
+    pub finest_dofs: usize,
+    /// Largest bound over the forces, relative (None: not all bounded).
+    pub worst: Option<f64>,
+    /// Every bound is below the tolerance.
+    pub certified: bool,
+    /// Why the refinement stopped, in words.
+    pub stop: String,
+    /// Wall time, s.
+    pub total_s: f64,
+}
+
+impl LawPath {
+    fn of(l: &super::cache::LengthLaw) -> Self {
+        use crate::law::certify::Stop;
+        let c = &l.certified;
+        LawPath {
+            scales: c.levels.iter().map(|x| x.scale).collect(),
+            finest_dofs: c.finest().free_dofs,
+            worst: c.worst_relative(),
+            certified: c.stop == Stop::Certified,
+            stop: match &c.stop {
+                Stop::Certified => "every bound below the tolerance".into(),
+                Stop::Memory(m) => format!("the next level does not fit: {m}"),
+                Stop::FinestScale(s) => format!("the finest allowed scale s = {s:.2} reached"),
+            },
+            total_s: l.total_s,
+        }
+    }
 }
 
 impl Length {
@@ -74,15 +112,22 @@ pub struct LawsData {
     pub spread: Spread,
     /// The linear stiffness checked, N/m.
     pub k_c: f64,
-    /// Levels of the length study (s).
-    pub length_s: Vec<f64>,
+    /// Tolerance of the length study's certified path, relative.
+    pub law_tol: f64,
+    /// Finest scale that path may reach.
+    pub law_min_scale: f64,
     /// Levels of §1 (their count is quoted).
     pub tet10_levels: usize,
     /// The finest §1 levels re-solved at the Fig. 9 forces (s).
     pub default_s: Vec<f64>,
 }
 
-fn length(ctx: &Context, a: f64, r: &super::references::Reference) -> anyhow::Result<Length> {
+fn length(
+    ctx: &Context,
+    a: f64,
+    r: &super::references::Reference,
+    path: Option<LawPath>,
+) -> anyhow::Result<Length> {
     let (material, radius, k_c) = (ctx.material, ctx.radius_m, ctx.opts.k_c);
     let pt = PuttockThwaite::new(material, radius, a)?;
     let mut rows = Vec::new();
@@ -114,14 +159,20 @@ fn length(ctx: &Context, a: f64, r: &super::references::Reference) -> anyhow::Re
         k,
         uk: k * e5.error / e5.value,
         kpt: pt.secant_stiffness(5e-3)?,
+        path,
     })
 }
 
 /// Compares the laws with the converged FEM at every length.
 pub fn analyse(ctx: &Context) -> anyhow::Result<LawsData> {
-    let mut lengths = vec![length(ctx, DEFAULT_LENGTH_M, &ctx.refs.default_length)?];
-    for (a, r) in &ctx.refs.lengths {
-        lengths.push(length(ctx, *a, r)?);
+    let mut lengths = vec![length(
+        ctx,
+        DEFAULT_LENGTH_M,
+        &ctx.refs.default_length,
+        None,
+    )?];
+    for ((a, r), l) in ctx.refs.lengths.iter().zip(&ctx.solved.lengths) {
+        lengths.push(length(ctx, *a, r, Some(LawPath::of(l)))?);
     }
     let d = &lengths[0];
     let eq3: Vec<f64> = d.rows.iter().map(|r| 100.0 * r.errors[0].abs()).collect();
@@ -142,7 +193,8 @@ pub fn analyse(ctx: &Context) -> anyhow::Result<LawsData> {
         lengths,
         spread,
         k_c: ctx.opts.k_c,
-        length_s: ctx.plan.length_s.clone(),
+        law_tol: ctx.plan.law_tol,
+        law_min_scale: ctx.plan.law_min_scale,
         tet10_levels: ctx.plan.tet10_s.len(),
         default_s: ctx.plan.default_length_s().to_vec(),
     })
@@ -201,13 +253,26 @@ pub fn render(d: &LawsData, prefix: &str) -> anyhow::Result<String> {
     let mut md = String::new();
     let levels = format!("{}-level", count_word(d.tet10_levels));
     writeln!(md, "\n## 5. Analytical laws against the converged FEM\n")?;
-    writeln!(md, "Converged pair-quarter TET10 (the least-squares fit of §1 over the levels s = {:?}; at a = {:.1} µm the {levels} values of §1 at {} mN, and at the other forces the finest {} levels of §1, s = {}, with U at least the {levels} study's largest relative U) at every force of `latchfem fig9`; Eq. (3) (Puttock-Thwaite, the paper's law, a = full contact length), Johnson's approach of centres of two cylinders in plane strain (Johnson 1985, Eq. 5.36), the linear F/k_c. Relative errors (law − FEM)/FEM. [length_study.csv]({prefix}length_study.csv) (the issue's columns), [laws.csv]({prefix}laws.csv) (all laws and errors), [length_study.svg]({prefix}length_study.svg).\n",
-        d.length_s, DEFAULT_LENGTH_M * 1e6, forces_mn_text(&CONVERGENCE_FORCES_N), count_word(d.default_s.len()), list_text(&d.default_s))?;
+    writeln!(md, "FEM at every force of `latchfem fig9`. At a = {:.1} µm (the scenes' length): converged pair-quarter TET10, the {levels} values of §1 at {} mN and at the other forces the finest {} levels of §1, s = {}, with U at least the {levels} study's largest relative U. At the study's other lengths: the certified path of `latchfem law` (the design's own mesh family, levels refined until every force's bound is below {:.0e} or the finest scale s = {} is reached; U is that bound, `law::certify::level_bound`, and δ the finest level's). Against them: Eq. (3) (Puttock-Thwaite, the paper's law, a = full contact length), Johnson's approach of centres of two cylinders in plane strain (Johnson 1985, Eq. 5.36), the linear F/k_c. Relative errors (law − FEM)/FEM. [length_study.csv]({prefix}length_study.csv) (the issue's columns), [laws.csv]({prefix}laws.csv) (all laws and errors), [length_study.svg]({prefix}length_study.svg).\n",
+        DEFAULT_LENGTH_M * 1e6, forces_mn_text(&CONVERGENCE_FORCES_N), count_word(d.default_s.len()), list_text(&d.default_s), d.law_tol, d.law_min_scale)?;
     for l in &d.lengths {
         writeln!(md, "**a = {:.1} µm**\n", l.a * 1e6)?;
+        if let Some(p) = &l.path {
+            writeln!(
+                md,
+                "Certified path: {} levels, s = {}, finest {} free DOFs, {:.0} s; worst bound {}; {}.\n",
+                p.scales.len(),
+                list_text(&p.scales.iter().map(|s| (s * 100.0).round() / 100.0).collect::<Vec<_>>()),
+                p.finest_dofs,
+                p.total_s,
+                p.worst.map_or("none (fewer than three levels)".to_string(), |w| format!("{w:.2e}")),
+                p.stop
+            )?;
+        }
         writeln!(
             md,
-            "| F (mN) | FEM δ∞ (nm) | U (nm) | Eq. (3) | Johnson | F/k_c |"
+            "| F (mN) | FEM {} (nm) | U (nm) | Eq. (3) | Johnson | F/k_c |",
+            if l.path.is_some() { "δ" } else { "δ∞" }
         )?;
         writeln!(md, "|---|---|---|---|---|---|")?;
         for r in &l.rows {

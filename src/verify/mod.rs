@@ -14,7 +14,10 @@
 //!    factor 1 and augmented Lagrangian with FTOLN 0.1, against the
 //!    converged value; and the penalty error alone on a graded mesh.
 //! 5. Eq. (3), Johnson and the linear k_c against the converged FEM over
-//!    0.1-10 mN, for cylinder lengths 10, 25, 50, 100 µm (`length_study.csv`).
+//!    0.1-10 mN, for cylinder lengths 10, 25, 50, 100 µm (`length_study.csv`),
+//!    each certified through the path of `latchfem law` ([`crate::law::certify`]):
+//!    every row inside its own bound, and the bound below 0.2% in the full
+//!    run (gating).
 //!
 //! Every comparison is a [`Check`] with a stated tolerance and reason; the
 //! command exits non-zero naming every failed check. `--quick` runs the
@@ -25,7 +28,7 @@
 //! links, and `DIR/verify.json` with every record.
 //!
 //! Layout: [`plan`] (which configurations, solved in order), [`cache`]
-//! (`--reuse`: the records of `verify.json`), [`references`] (the fits and
+//! (`--reuse`: the records and certified lengths of `verify.json`), [`references`] (the fits and
 //! bounds), [`checks`] (every check, in order), and one module per report
 //! section, each with `analyse` (numbers) and `render` (Markdown):
 //! [`header`], [`summary`], [`convergence`] (§1), [`plateau`] (§1b),
@@ -137,7 +140,14 @@ pub fn run(o: &VerifyOptions) -> anyhow::Result<()> {
     md += &crosscheck::render();
     md += &checks::render(&checks)?;
     write_report(&report_path, &md)?;
-    cache::write_json(out, &cache.run, &solved.records, &refs, &checks.0)?;
+    cache::write_json(
+        out,
+        &cache.run,
+        &solved.records,
+        &solved.lengths,
+        &refs,
+        &checks.0,
+    )?;
 
     let failed = checks.failed();
     println!(

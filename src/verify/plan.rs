@@ -4,7 +4,8 @@
 
 use std::collections::BTreeMap;
 
-use super::cache::Cache;
+use super::cache::{Cache, LengthLaw};
+use crate::law::{LawRequest, MaterialChoice, Setup};
 use crate::study::{self, Config, MeshSpec, Record, SceneKind, DEFAULT_LENGTH_M};
 use fem::contact::Enforcement;
 
@@ -63,11 +64,15 @@ pub struct Plan {
     pub ansys_hu: f64,
     /// The graded level that also solves penalty and augmented.
     pub penalty_s: f64,
-    /// Graded levels of the length study (s).
-    pub length_s: Vec<f64>,
+    /// Tolerance of the length study's certified path (`latchfem law`'s
+    /// bound at every force, relative).
+    pub law_tol: f64,
+    /// Finest size scale the length study's path may reach.
+    pub law_min_scale: f64,
     /// Richardson error estimate allowed for the reference, relative.
     pub ref_tol: f64,
-    /// Allowed estimate in the length study, relative.
+    /// Allowed estimate of the default length at the Fig. 9 forces,
+    /// relative.
     pub length_tol: f64,
 }
 
@@ -88,7 +93,9 @@ impl Plan {
                 uniform_hu: vec![4e-6],
                 ansys_hu: 4e-6,
                 penalty_s: 2.52,
-                length_s: vec![4.0, 3.175, 2.52, 2.0],
+                // Three levels (s = 2, 1.41, 1) exercise the path.
+                law_tol: 0.05,
+                law_min_scale: 1.0,
                 ref_tol: 0.05,
                 length_tol: 0.05,
             }
@@ -126,7 +133,9 @@ impl Plan {
                 uniform_hu: vec![3e-6, 1.83e-6],
                 ansys_hu: 1.83e-6,
                 penalty_s: 1.0,
-                length_s: vec![2.52, 2.0, 1.587, 1.26],
+                // The target: every row within 0.2%.
+                law_tol: 2e-3,
+                law_min_scale: 0.5,
                 ref_tol: 1e-2,
                 length_tol: 1e-2,
             }
@@ -188,8 +197,8 @@ pub struct Solved {
     pub uniform: Vec<usize>,
     /// §4: the ANSYS-like full pair.
     pub ansys: usize,
-    /// §5: per length (m) its graded levels at the Fig. 9 forces.
-    pub lengths: Vec<(f64, Vec<usize>)>,
+    /// §5: per study length its certified law at the Fig. 9 forces.
+    pub lengths: Vec<LengthLaw>,
     /// §5: the default length's finest levels at the Fig. 9 forces.
     pub default_length: Vec<usize>,
 }
@@ -324,16 +333,33 @@ fn solve_scene_needs(plan: &Plan, cache: &Cache, s: &mut Solved) -> anyhow::Resu
     Ok(())
 }
 
-/// §5: the length study, then the default length at the Fig. 9 forces.
+/// The request of `latchfem law` that certifies one length of the study:
+/// the scenes' design (pair-quarter, isotropic) at the Fig. 9 forces.
+pub fn length_request(plan: &Plan, length_m: f64, mesh_dir: &std::path::Path) -> LawRequest {
+    LawRequest {
+        radius_m: RADIUS_M,
+        length_m,
+        forces_n: crate::fig9::DEFAULT_FORCES_N.to_vec(),
+        material: MaterialChoice::Isotropic {
+            youngs_modulus_pa: YOUNGS_MODULUS_PA,
+            poisson_ratio: POISSON_RATIO,
+        },
+        tolerance: plan.law_tol,
+        setup: Setup::TwoBody,
+        gate: None,
+        out: mesh_dir.to_path_buf(),
+        mesh_dir: mesh_dir.to_path_buf(),
+        min_scale: plan.law_min_scale,
+    }
+}
+
+/// §5: the length study through the certified path of `latchfem law`,
+/// then the default length at the Fig. 9 forces.
 fn solve_lengths(plan: &Plan, cache: &Cache, s: &mut Solved) -> anyhow::Result<()> {
     let law_forces = crate::fig9::DEFAULT_FORCES_N.to_vec();
     for &a in &STUDY_LENGTHS_M {
-        let mut idx = Vec::new();
-        for &sc in &plan.length_s {
-            let cfg = tet10(SceneKind::PairQuarter, MeshSpec::Graded { s: sc }, a);
-            idx.push(s.add(cache, cfg, &law_forces, &[])?);
-        }
-        s.lengths.push((a, idx));
+        s.lengths
+            .push(cache.law(&length_request(plan, a, cache.mesh_dir()))?);
     }
     for &sc in plan.default_length_s() {
         let cfg = tet10(

@@ -172,11 +172,8 @@ impl References {
             general_small.insert(scene.clone(), g);
         }
         let mut lengths = Vec::new();
-        for (a, idx) in &solved.lengths {
-            let recs: Vec<&Record> = idx.iter().map(|&i| &all[i]).collect();
-            let r = reference_of(&recs, &format!("pair-quarter TET10 a = {a:e} m"))
-                .context("extrapolating the length study")?;
-            lengths.push((*a, r));
+        for l in &solved.lengths {
+            lengths.push((l.length_m, law_reference(l)?));
         }
         let default_length = default_length_reference(solved, &graded)?;
         Ok(References {
@@ -291,6 +288,45 @@ fn plateau_reference(
         extrapolation,
     };
     (r, general_small)
+}
+
+/// A length of the study as `latchfem law` certified it: per force the
+/// finest level's deflection with its bound
+/// ([`crate::law::certify::level_bound`]); no fit, so the fit's fields are
+/// NaN.
+fn law_reference(l: &super::cache::LengthLaw) -> anyhow::Result<Reference> {
+    let c = &l.certified;
+    let f = c.finest();
+    let extrapolation = f
+        .deflection_m
+        .iter()
+        .zip(&c.bound_m)
+        .map(|(&value, b)| {
+            let error = b.with_context(|| {
+                format!(
+                    "a = {:e} m: fewer than three levels solved, no bound",
+                    l.length_m
+                )
+            })?;
+            Ok(Estimate {
+                value,
+                error,
+                order: f64::NAN,
+                sigma: f64::NAN,
+                order_three_level: f64::NAN,
+                value_three_level: f64::NAN,
+                monotone: false,
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    Ok(Reference {
+        source: format!(
+            "law path a = {:e} m, finest s = {:.3} ({} free DOFs)",
+            l.length_m, f.scale, f.free_dofs
+        ),
+        forces_n: l.forces_n.clone(),
+        extrapolation,
+    })
 }
 
 /// The default length over 0.1-10 mN for the laws: the convergence
