@@ -128,3 +128,85 @@ pub fn print(c: &Comparison) {
         );
     }
 }
+
+/// One load sweep solved both ways on the same factorised model: wall
+/// times, s.
+#[derive(Clone, Debug)]
+pub struct SweepPair {
+    /// The loads one after the other (`solve_total_force`).
+    pub one_by_one_s: f64,
+    /// The loads as one batch (`solve_total_forces`).
+    pub batched_s: f64,
+    /// Largest |δ_batch − δ_single|/δ over the loads.
+    pub max_rel_diff: f64,
+}
+
+/// A load sweep of the default scene (the Fig. 9 forces and their
+/// tangent loads F(1 ± 1%), as `law` solves them), one by one against
+/// batched, in `pairs` interleaved pairs on one factorisation.
+pub fn sweep(pairs: usize) -> anyhow::Result<(usize, usize, Vec<SweepPair>)> {
+    let path = crate::study::scene_path("pair-quarter")?;
+    let ls = crate::study::load_scene_with(&path, &Default::default())?;
+    let step = crate::law::certify::TANGENT_STEP;
+    let loads: Vec<f64> = crate::fig9::DEFAULT_FORCES_N
+        .iter()
+        .flat_map(|&f| [f * (1.0 - step), f, f * (1.0 + step)])
+        .collect();
+    let fmax = loads.iter().cloned().fold(0.0, f64::max);
+    let mut model = scene::contact_model_for(&ls, Some(fmax))?;
+    let defl = |u: &[f64]| -> anyhow::Result<f64> {
+        scene::deflection(&ls, u)?.context("the default scene has a deflection")
+    };
+    let mut out = Vec::new();
+    for _ in 0..pairs {
+        model.solver.reset_active_set();
+        let t = Instant::now();
+        let mut single = Vec::new();
+        for &f in &loads {
+            single.push(defl(&model.solve_total_force(&ls, f)?.u)?);
+        }
+        let one_by_one_s = t.elapsed().as_secs_f64();
+        model.solver.reset_active_set();
+        let t = Instant::now();
+        let batch = model.solve_total_forces(&ls, &loads)?;
+        let batched_s = t.elapsed().as_secs_f64();
+        let mut max_rel_diff = 0.0f64;
+        for (d1, r) in single.iter().zip(&batch) {
+            max_rel_diff = max_rel_diff.max((defl(&r.u)? - d1).abs() / d1.abs());
+        }
+        out.push(SweepPair {
+            one_by_one_s,
+            batched_s,
+            max_rel_diff,
+        });
+    }
+    Ok((model.solver.n_free(), loads.len(), out))
+}
+
+/// Prints the sweep pairs and the median ratio.
+pub fn print_sweep((free_dofs, loads, pairs): &(usize, usize, Vec<SweepPair>)) {
+    println!(
+        "Load sweep on one factorisation (pair-quarter TET10, {free_dofs} free DOFs, {loads} exact loads: the Fig. 9 forces and their tangent loads), one by one against batched recovery solves:"
+    );
+    let mut ratios = Vec::new();
+    for (i, p) in pairs.iter().enumerate() {
+        let r = p.one_by_one_s / p.batched_s;
+        ratios.push(r);
+        println!(
+            "  pair {}: one by one {:.2} s, batched {:.2} s: {r:.2}x; largest deflection difference {:.1e}",
+            i + 1,
+            p.one_by_one_s,
+            p.batched_s,
+            p.max_rel_diff
+        );
+    }
+    ratios.sort_by(|a, b| a.total_cmp(b));
+    if let Some(m) = ratios.get(ratios.len() / 2) {
+        println!(
+            "  batched speed-up: median {m:.2}x over {} pairs (range {:.2}-{:.2})",
+            ratios.len(),
+            ratios[0],
+            ratios[ratios.len() - 1]
+        );
+    }
+}

@@ -48,6 +48,8 @@ pub struct BenchOptions {
     /// Interleaved pairs of the contact-against-elasticity comparison
     /// ([`contact`]); 0 skips it.
     pub contact_pairs: usize,
+    /// Interleaved pairs of load sweeps (one by one, batched); 0 skips.
+    pub sweep_pairs: usize,
 }
 
 /// The full Fig. 9 sweep (the 8 default forces) on the default scene at
@@ -256,6 +258,9 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
     }
     if args.contact_pairs > 0 {
         contact::print(&contact::compare(args.contact_pairs)?);
+    }
+    if args.sweep_pairs > 0 {
+        contact::print_sweep(&contact::sweep(args.sweep_pairs)?);
     }
     if !args.no_fig9 {
         let b = fig9_sweep(args.fig9_mesh, &args.mesh_dir)?;

@@ -40,6 +40,10 @@ pub struct BenchArgs {
     /// skips the comparison.
     #[arg(long, default_value_t = 2)]
     pub contact_pairs: usize,
+    /// Interleaved pairs of load sweeps on one factorisation of the
+    /// default scene (one by one, batched); 0 skips the comparison.
+    #[arg(long, default_value_t = 2)]
+    pub sweep_pairs: usize,
 }
 
 impl From<&BenchArgs> for BenchOptions {
@@ -53,6 +57,7 @@ impl From<&BenchArgs> for BenchOptions {
             mesh_dir: a.mesh_dir.clone(),
             factor_repeats: a.factor_repeats,
             contact_pairs: a.contact_pairs,
+            sweep_pairs: a.sweep_pairs,
         }
     }
 }
