@@ -44,7 +44,7 @@ use super::active_set::{self, pressures, IterationRecord, Load};
 use super::condensed::{dot_sparse, Condensed, SparseRow};
 use super::enforcement::{
     Candidates, ContactOptions, Enforcement, ACTIVATION_PENETRATION, CORRECTION_ROUNDOFF,
-    MAX_CORRECTIONS, PARALLEL_LOAD, REGULARISATION_GAP,
+    PARALLEL_LOAD, REGULARISATION_GAP,
 };
 use super::mortar::MortarOperator;
 use super::post::node_bodies;
@@ -469,10 +469,7 @@ impl ContactSolver {
             .collect()
     }
 
-    /// u_f = K̂⁻¹ (b + Σ_k G_kᵀ z_k), with the condensed unknowns refined
-    /// by the residuals of their equations evaluated with the recovered u
-    /// (the springs of C0 are stiff, so a small error in z_c would leave a
-    /// spurious force on the bodies held by contact). Returns u_f, the
+    /// One load's recovery ([`Self::recover_all`] of one): u_f, the
     /// refined z and the solves done.
     fn recover(
         &self,
@@ -480,21 +477,8 @@ impl ContactSolver {
         load: &Load<'_>,
         conv: &active_set::Converged,
     ) -> Result<(Vec<f64>, Vec<f64>, usize)> {
-        let it = &conv.iterate;
-        let mut z = it.z.clone();
-        let mut u_f = self.recover_once(b, &it.unknowns, &z)?;
-        let mut solves = 1;
-        for _ in 0..MAX_CORRECTIONS {
-            let Some(e) = self.correction(load, conv, &z, &u_f)? else {
-                break;
-            };
-            for p in 0..z.len() {
-                z[p] += e[p];
-            }
-            u_f = self.recover_once(b, &it.unknowns, &z)?;
-            solves += 1;
-        }
-        Ok((u_f, z, solves))
+        let mut r = self.recover_all(&[(b, load, conv)])?;
+        Ok(r.pop().expect("one recovery per load"))
     }
 
     /// The correction of the condensed unknowns `z` from the residuals of
@@ -543,12 +527,6 @@ impl ContactSolver {
             }
         }
         u_f
-    }
-
-    fn recover_once(&self, b: &[f64], unknowns: &[usize], z: &[f64]) -> Result<Vec<f64>> {
-        let mut u_f = self.recovery_rhs(b, unknowns, z);
-        self.model.sys.solve_reduced(&mut u_f, 1)?;
-        Ok(u_f)
     }
 
     /// α with b = α·last_b to round-off ([`PARALLEL_LOAD`]), if any.

@@ -37,6 +37,20 @@ pub struct Estimate {
 }
 
 impl Estimate {
+    /// A value with a bound read off levels, not fitted: the fit's fields
+    /// are NaN and `monotone` false.
+    pub fn bound(value: f64, error: f64) -> Self {
+        Estimate {
+            value,
+            error,
+            order: f64::NAN,
+            sigma: f64::NAN,
+            order_three_level: f64::NAN,
+            value_three_level: f64::NAN,
+            monotone: false,
+        }
+    }
+
     /// U/φ∞.
     pub fn rel_error(&self) -> f64 {
         self.error / self.value
@@ -271,15 +285,7 @@ fn plateau_reference(
                     (value, error) = (v, e);
                 }
             }
-            Estimate {
-                value,
-                error,
-                order: f64::NAN,
-                sigma: f64::NAN,
-                order_three_level: f64::NAN,
-                value_three_level: f64::NAN,
-                monotone: false,
-            }
+            Estimate::bound(value, error)
         })
         .collect();
     let r = Reference {
@@ -308,15 +314,7 @@ fn law_reference(l: &super::cache::LengthLaw) -> anyhow::Result<Reference> {
                     l.length_m
                 )
             })?;
-            Ok(Estimate {
-                value,
-                error,
-                order: f64::NAN,
-                sigma: f64::NAN,
-                order_three_level: f64::NAN,
-                value_three_level: f64::NAN,
-                monotone: false,
-            })
+            Ok(Estimate::bound(value, error))
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     Ok(Reference {

@@ -7,21 +7,29 @@
 //! as much as a few single ones (`latchfem bench` measures it).
 
 use super::{ContactReport, ContactSolver};
-use crate::contact::active_set::{self, IterationRecord};
+use crate::contact::active_set::{self, IterationRecord, Load};
 use crate::contact::enforcement::{ContactOptions, Enforcement, MAX_CORRECTIONS};
 use crate::error::{FemError, Result};
 
-/// A load whose iteration converged and whose recovery is under way.
+/// A load whose iteration converged.
 struct Pending {
     b: Vec<f64>,
     conv: active_set::Converged,
+    log: Vec<IterationRecord>,
+    solves: usize,
+}
+
+/// A load's recovery under way.
+struct Recovering {
     z: Vec<f64>,
     u_f: Vec<f64>,
-    log: Vec<IterationRecord>,
     solves: usize,
     /// The correction is below round-off, or the corrections are used up.
     done: bool,
 }
+
+/// A converged load ready to finish: (u_f, refined z, its data).
+type Recovered = (Vec<f64>, Vec<f64>, Pending);
 
 impl ContactSolver {
     /// Solves the load vectors `fs` (N, all DOFs each) as
@@ -52,10 +60,10 @@ impl ContactSolver {
         let mut out = Vec::with_capacity(fs.len());
         for (f, p) in fs.iter().zip(pending) {
             match p {
-                Some(p) => {
+                Some((u_f, z, p)) => {
                     let mut it = p.conv.iterate;
-                    it.z = p.z;
-                    out.push(self.finish(p.u_f, it, p.b, p.log, p.solves)?);
+                    it.z = z;
+                    out.push(self.finish(u_f, it, p.b, p.log, p.solves)?);
                 }
                 None => out.push(self.solve(f, enforcement, opts)?),
             }
@@ -70,8 +78,7 @@ impl ContactSolver {
         sols: &[(Vec<f64>, Vec<f64>, usize)],
         enforcement: Enforcement,
         opts: ContactOptions,
-    ) -> Result<Vec<Option<Pending>>> {
-        let n = self.model.sys.n_free();
+    ) -> Result<Vec<Option<Recovered>>> {
         let mut start = self.active.clone();
         let mut pend = Vec::with_capacity(sols.len());
         let mut loads = Vec::with_capacity(sols.len());
@@ -90,49 +97,79 @@ impl ContactSolver {
             start = conv.iterate.active.clone();
             pend.push(Pending {
                 b: b.clone(),
-                z: conv.iterate.z.clone(),
                 conv,
-                u_f: Vec::new(),
                 log,
                 solves: *s,
-                done: false,
             });
             loads.push(load);
         }
-        // As ContactSolver::recover per load: at most 1 + MAX_CORRECTIONS
-        // recovery solves, no correction read after the last.
+        let items: Vec<_> = pend
+            .iter()
+            .zip(&loads)
+            .map(|(p, l)| (p.b.as_slice(), l, &p.conv))
+            .collect();
+        let recovered = self.recover_all(&items)?;
+        drop(items);
+        Ok(recovered
+            .into_iter()
+            .zip(pend)
+            .map(|((u_f, z, s), mut p)| {
+                p.solves += s;
+                self.violated_rows(&u_f, enforcement)
+                    .is_empty()
+                    .then_some((u_f, z, p))
+            })
+            .collect())
+    }
+
+    /// u_f = K̂⁻¹ (b + Σ_k G_kᵀ z_k) for each (b, load, converged iterate),
+    /// with the condensed unknowns refined by the residuals of their
+    /// equations evaluated with the recovered u (the springs of C0 are
+    /// stiff, so a small error in z_c would leave a spurious force on the
+    /// bodies held by contact): at most 1 + [`MAX_CORRECTIONS`] recovery
+    /// solves per load, those of all loads still refining done as one
+    /// multi-right-hand-side solve. Returns per load u_f, the refined z and
+    /// the solves it used.
+    pub(super) fn recover_all(
+        &self,
+        items: &[(&[f64], &Load<'_>, &active_set::Converged)],
+    ) -> Result<Vec<(Vec<f64>, Vec<f64>, usize)>> {
+        let n = self.model.sys.n_free();
+        let mut rec: Vec<Recovering> = items
+            .iter()
+            .map(|(_, _, c)| Recovering {
+                z: c.iterate.z.clone(),
+                u_f: Vec::new(),
+                solves: 0,
+                done: false,
+            })
+            .collect();
         for round in 0..=MAX_CORRECTIONS {
-            let open: Vec<usize> = (0..pend.len()).filter(|&i| !pend[i].done).collect();
+            let open: Vec<usize> = (0..rec.len()).filter(|&i| !rec[i].done).collect();
             if open.is_empty() {
                 break;
             }
             let mut rhs = Vec::with_capacity(n * open.len());
             for &i in &open {
-                let p = &pend[i];
-                rhs.extend(self.recovery_rhs(&p.b, &p.conv.iterate.unknowns, &p.z));
+                let (b, _, conv) = items[i];
+                rhs.extend(self.recovery_rhs(b, &conv.iterate.unknowns, &rec[i].z));
             }
             self.model.sys.solve_reduced(&mut rhs, open.len())?;
             for (q, &i) in open.iter().enumerate() {
-                let p = &mut pend[i];
-                p.u_f = rhs[q * n..(q + 1) * n].to_vec();
-                p.solves += 1;
+                let (_, load, conv) = items[i];
+                let r = &mut rec[i];
+                r.u_f = rhs[q * n..(q + 1) * n].to_vec();
+                r.solves += 1;
                 if round == MAX_CORRECTIONS {
-                    p.done = true;
+                    r.done = true;
                     continue;
                 }
-                match self.correction(&loads[i], &p.conv, &p.z, &p.u_f)? {
-                    Some(e) => p.z.iter_mut().zip(e).for_each(|(z, e)| *z += e),
-                    None => p.done = true,
+                match self.correction(load, conv, &r.z, &r.u_f)? {
+                    Some(e) => r.z.iter_mut().zip(e).for_each(|(z, e)| *z += e),
+                    None => r.done = true,
                 }
             }
         }
-        Ok(pend
-            .into_iter()
-            .map(|p| {
-                self.violated_rows(&p.u_f, enforcement)
-                    .is_empty()
-                    .then_some(p)
-            })
-            .collect())
+        Ok(rec.into_iter().map(|r| (r.u_f, r.z, r.solves)).collect())
     }
 }
