@@ -445,7 +445,12 @@ fn print_table(s: &Fig9Summary) {
             if ok {
                 format!("certified to {t:.0e}")
             } else {
-                format!("NOT certified to {t:.0e} ({:?})", s.stop)
+                format!(
+                    "NOT certified to {t:.0e} ({})",
+                    s.stop
+                        .as_ref()
+                        .map_or("no stop recorded".into(), |x| x.describe())
+                )
             },
             s.worst_relative_bound
                 .map_or("none".to_string(), |w| format!("{w:.2e}")),

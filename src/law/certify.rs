@@ -80,6 +80,19 @@ pub enum Stop {
     FinestScale(f64),
 }
 
+impl Stop {
+    /// Why the refinement stopped, in words.
+    pub fn describe(&self) -> String {
+        match self {
+            Stop::Certified => "every bound below the tolerance".into(),
+            Stop::Memory(m) => format!("the next level does not fit: {m}"),
+            Stop::FinestScale(s) => {
+                format!("the finest allowed scale s = {s:.2} reached (--min-scale)")
+            }
+        }
+    }
+}
+
 /// The certified answer at the finest level solved.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Certified {

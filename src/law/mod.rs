@@ -221,16 +221,13 @@ fn print_summary(s: &LawSummary, req: &LawRequest) {
             s.total_s,
             req.out.display()
         ),
-        certify::Stop::Memory(why) => println!(
-            "NOT certified to {:.1e}: reached {} at s = {:.2}; the next level does not fit: {why}",
+        stop => println!(
+            "NOT certified to {:.1e}: reached {} at s = {:.2}; {}",
             req.tolerance,
-            s.worst_relative_bound.map_or("no bound".into(), |w| format!("{w:.2e}")),
-            fine.scale
-        ),
-        certify::Stop::FinestScale(sc) => println!(
-            "NOT certified to {:.1e}: reached {} at the finest allowed scale s = {sc:.2} (--min-scale)",
-            req.tolerance,
-            s.worst_relative_bound.map_or("no bound".into(), |w| format!("{w:.2e}"))
+            s.worst_relative_bound
+                .map_or("no bound".into(), |w| format!("{w:.2e}")),
+            fine.scale,
+            stop.describe()
         ),
     }
 }

@@ -75,11 +75,7 @@ impl LawPath {
             finest_dofs: c.finest().free_dofs,
             worst: c.worst_relative(),
             certified: c.stop == Stop::Certified,
-            stop: match &c.stop {
-                Stop::Certified => "every bound below the tolerance".into(),
-                Stop::Memory(m) => format!("the next level does not fit: {m}"),
-                Stop::FinestScale(s) => format!("the finest allowed scale s = {s:.2} reached"),
-            },
+            stop: c.stop.describe(),
             total_s: l.total_s,
         }
     }
