@@ -280,6 +280,19 @@ fn quarter(name: &str, plane: bool) -> (Mesh, ContactSolver) {
     (m, s)
 }
 
+/// Exact, penalty factor 1 and augmented Lagrangian (factor 1, FTOLN 0.1):
+/// the scene files' three enforcements.
+fn enforcements() -> [Enforcement; 3] {
+    [
+        Enforcement::Exact,
+        Enforcement::Penalty { factor: 1.0 },
+        Enforcement::Augmented {
+            factor: 1.0,
+            ftoln: 0.1,
+        },
+    ]
+}
+
 fn load(m: &Mesh, model_force: f64) -> Vec<f64> {
     let mut f = vec![0.0; 3 * m.n_nodes()];
     fem::surface::add_total_force(m, "load_b", [0.0, -model_force, 0.0], &mut f).unwrap();
@@ -373,14 +386,7 @@ fn kkt_and_force_balance_pair_quarter() {
         .iter()
         .map(|r| r.depth)
         .fold(f64::INFINITY, f64::min);
-    for enf in [
-        Enforcement::Exact,
-        Enforcement::Penalty { factor: 1.0 },
-        Enforcement::Augmented {
-            factor: 1.0,
-            ftoln: 0.1,
-        },
-    ] {
+    for enf in enforcements() {
         let mut last_active = 0;
         s.reset_active_set();
         for ftot in [0.1e-3, 1e-3, 5e-3, 10e-3] {
@@ -702,14 +708,7 @@ fn batched_loads_equal_loads_one_by_one() {
     let (m, mut s) = quarter("pair_quarter_small_tet10.msh", false);
     let forces = [0.1e-3, 1e-3, 2e-3, 5e-3, 10e-3];
     let fs: Vec<Vec<f64>> = forces.iter().map(|f| load(&m, f / 4.0)).collect();
-    for enf in [
-        Enforcement::Exact,
-        Enforcement::Penalty { factor: 1.0 },
-        Enforcement::Augmented {
-            factor: 1.0,
-            ftoln: 0.1,
-        },
-    ] {
+    for enf in enforcements() {
         s.reset_active_set();
         let one: Vec<_> = fs
             .iter()

@@ -13,9 +13,7 @@
 
 use std::time::Instant;
 
-use fem::bc::Constraints;
 use fem::linsolve::{AnalysisOptions, Numeric, Ordering};
-use fem::{generate, CellKind, Material};
 
 /// CPU time the threads of this process have run and waited for a CPU,
 /// s (sums over `/proc/self/task/*/schedstat`; threads that ended are not
@@ -92,12 +90,7 @@ pub struct FactorComparison {
 /// Clamped TET10 box n×n×n under a face load: `repeats` interleaved pairs
 /// of runs, faer's loop first.
 pub fn compare(n: usize, repeats: usize) -> anyhow::Result<FactorComparison> {
-    let mesh = generate::box_mesh([n, n, n], [1.0, 1.0, 1.0], CellKind::Tet10);
-    let mat = Material::isotropic(169e9, 0.22)?;
-    let mut cons = Constraints::new(3 * mesh.n_nodes());
-    cons.fix_nodes(&mesh.surface_nodes("xmin")?, [true; 3], [0.0; 3]);
-    let mut f = vec![0.0; 3 * mesh.n_nodes()];
-    fem::surface::add_total_force(&mesh, "xmax", [0.0, -1.0, 0.0], &mut f)?;
+    let (mesh, mat, cons, f) = super::box_problem(n)?;
     let asm = fem::assembly::Assembler::new(&mesh, &[]);
     let k = asm.stiffness(&mesh, &mat)?;
     let mut runs = Vec::new();

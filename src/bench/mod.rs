@@ -146,14 +146,22 @@ pub struct BenchRow {
     pub flops: f64,
 }
 
-/// Clamped TET10 unit box under a face load, solved with `ordering`.
-pub fn measure(n: usize, ordering: Ordering, label: &str) -> anyhow::Result<BenchRow> {
+/// The bench's problem: the TET10 unit box of n×n×n cells, silicon-like
+/// isotropic (169 GPa, 0.22), clamped on x = 0 and loaded by 1 N along −y
+/// on x = 1. Returns the mesh, material, constraints and load (N).
+pub fn box_problem(n: usize) -> anyhow::Result<(fem::Mesh, Material, Constraints, Vec<f64>)> {
     let mesh = generate::box_mesh([n, n, n], [1.0, 1.0, 1.0], CellKind::Tet10);
     let mat = Material::isotropic(169e9, 0.22)?;
     let mut cons = Constraints::new(3 * mesh.n_nodes());
     cons.fix_nodes(&mesh.surface_nodes("xmin")?, [true; 3], [0.0; 3]);
     let mut f = vec![0.0; 3 * mesh.n_nodes()];
     fem::surface::add_total_force(&mesh, "xmax", [0.0, -1.0, 0.0], &mut f)?;
+    Ok((mesh, mat, cons, f))
+}
+
+/// Clamped TET10 unit box under a face load, solved with `ordering`.
+pub fn measure(n: usize, ordering: Ordering, label: &str) -> anyhow::Result<BenchRow> {
+    let (mesh, mat, cons, f) = box_problem(n)?;
     let t0 = Instant::now();
     let asm = fem::assembly::Assembler::new(&mesh, &[]);
     let k = asm.stiffness(&mesh, &mat)?;
