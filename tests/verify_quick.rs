@@ -1,6 +1,7 @@
 //! `latchfem verify --quick` as a CI gate: the CI-sized verification runs
-//! end to end (gmsh meshes, 30-odd configurations, ~1-2 minutes on 2
-//! cores), every gating check passes, and the report, CSVs and plots it
+//! end to end (gmsh meshes, 20-odd configurations and the four lengths
+//! of §5 certified through the path of `law`; 210 s on 2 cores in the CI
+//! run of 2026-12-18), every gating check passes, and the report, CSVs and plots it
 //! promises exist with the columns.
 //!
 //! Needs gmsh on PATH (scripts/setup.sh installs it; scripts/test.sh runs

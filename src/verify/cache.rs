@@ -39,6 +39,10 @@ pub struct RunInfo {
 /// `verify.json` stores it.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct LengthLaw {
+    /// Radius of both cylinders, m.
+    pub radius_m: f64,
+    /// The material ([`crate::law::MaterialChoice::label`]).
+    pub material: String,
     /// Full contact length, m.
     pub length_m: f64,
     /// Forces, N.
@@ -58,8 +62,13 @@ pub struct LengthLaw {
 }
 
 impl LengthLaw {
+    /// Whether this stored law is the certification `req` asks for (same
+    /// design, forces, tolerance and finest scale; exact comparisons: the
+    /// plan's constants, not measured values).
     fn answers(&self, req: &LawRequest) -> bool {
-        self.length_m == req.length_m
+        self.radius_m == req.radius_m
+            && self.material == req.material.label()
+            && self.length_m == req.length_m
             && self.forces_n == req.forces_n
             && self.tolerance == req.tolerance
             && self.min_scale == req.min_scale
@@ -144,6 +153,8 @@ impl Cache {
                 let certified = certify::certify(req, &|m: &str| eprintln!("  law: {m}"))
                     .with_context(|| format!("certifying a = {:e} m", req.length_m))?;
                 LengthLaw {
+                    radius_m: req.radius_m,
+                    material: req.material.label(),
                     length_m: req.length_m,
                     forces_n: req.forces_n.clone(),
                     tolerance: req.tolerance,
@@ -252,7 +263,48 @@ pub fn write_json(
 
 #[cfg(test)]
 mod tests {
-    use super::Cache;
+    use super::{Cache, LengthLaw};
+    use crate::law::certify::{Certified, Stop};
+
+    /// Goal: a stored certified length is reused only for the same design,
+    /// forces, tolerance and finest scale; a change of any of them (here
+    /// the material, the radius, the tolerance) asks for a new solve.
+    #[test]
+    fn stored_length_law_answers_only_its_own_request() {
+        let plan = super::super::plan::Plan::new(true);
+        let dir = std::path::Path::new("unused");
+        let req = super::super::plan::length_request(&plan, 25e-6, dir);
+        let stored = LengthLaw {
+            radius_m: req.radius_m,
+            material: req.material.label(),
+            length_m: req.length_m,
+            forces_n: req.forces_n.clone(),
+            tolerance: req.tolerance,
+            min_scale: req.min_scale,
+            commit: None,
+            solver_fingerprint: None,
+            total_s: 0.0,
+            certified: Certified {
+                levels: vec![],
+                bound_m: vec![],
+                tangent_n_per_m: vec![],
+                stop: Stop::Certified,
+            },
+        };
+        assert!(stored.answers(&req));
+        let mut other = req.clone();
+        other.material = crate::law::MaterialChoice::Isotropic {
+            youngs_modulus_pa: 130e9,
+            poisson_ratio: 0.28,
+        };
+        assert!(!stored.answers(&other));
+        let mut other = req.clone();
+        other.radius_m *= 2.0;
+        assert!(!stored.answers(&other));
+        let mut other = req.clone();
+        other.tolerance /= 2.0;
+        assert!(!stored.answers(&other));
+    }
     use fem::contact::Enforcement;
 
     /// Goal: verify.json files written before records kept a solver
