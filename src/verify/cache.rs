@@ -39,9 +39,13 @@ pub struct RunInfo {
 /// `verify.json` stores it.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct LengthLaw {
-    /// Radius of both cylinders, m.
+    /// Radius of both cylinders, m (0 in files written before it was
+    /// stored: such a law answers no request and is certified again).
+    #[serde(default)]
     pub radius_m: f64,
-    /// The material ([`crate::law::MaterialChoice::label`]).
+    /// The material ([`crate::law::MaterialChoice::label`]; empty in files
+    /// written before it was stored).
+    #[serde(default)]
     pub material: String,
     /// Full contact length, m.
     pub length_m: f64,
@@ -304,6 +308,13 @@ mod tests {
         let mut other = req.clone();
         other.tolerance /= 2.0;
         assert!(!stored.answers(&other));
+        // A law stored before radius and material were: read, not reused.
+        let mut v = serde_json::to_value(&stored).unwrap();
+        let o = v.as_object_mut().unwrap();
+        o.remove("radius_m");
+        o.remove("material");
+        let old: LengthLaw = serde_json::from_value(v).unwrap();
+        assert!(!old.answers(&req));
     }
     use fem::contact::Enforcement;
 
