@@ -22,31 +22,34 @@
 //!
 //! The growth factors are upper envelopes of what was measured on the
 //! project's machine (2026-12-18, two-core VM, faer supernodal Cholesky,
-//! METIS), level to level:
+//! METIS, law levels with 6/s axial layers, so the DOFs grow 1.7-2.9x a
+//! level), level to level (`law.json` of each run):
 //!
-//! | design | levels | peak RSS ratio | wall-time ratio |
+//! | design | levels (s) | peak RSS ratios | wall-time ratios |
 //! |---|---|---|---|
-//! | r = 40 µm, a = 5 µm, 5 and 10 mN, symmetric (plane-quarter) | 2 → 1.41 → 1 | 2.04, 1.95 | 2.89, 1.96 |
-//! | r = 40 µm, a = 22.8 µm, 0.5, 5 and 10 mN, two-body (pair-quarter) | 2 → 1.41 | 1.89 | 2.27 |
-//! | the README's Fig. 9 meshes (pair-quarter, 8 forces) | 1.41 → 1 | 2.1 | |
+//! | the six designs of examples/campaign (symmetric, 5 and 10 mN) | 2 → 1.41 → 1 (→ 0.71) | 1.66-1.99, 1.91-2.64, 3.75 | 1.22-1.51, 1.48-2.04, 4.50 |
+//! | r = 40 µm, a = 22.8 µm, 0.5, 5, 10 mN, two-body | 2 → … → 0.5 | 2.64, 3.59, 3.31, 3.94 | 1.65, 2.83, 3.41, 8.19 |
+//! | r = 40 µm, a = 25 and 100 µm, the 8 Fig. 9 forces, two-body | 2 → 1.41 → 1 | 2.83-3.26, 3.53-3.73 | 2.67-4.18, 2.69-5.41 |
 //!
-//! The peak grows with the factor, nnz(L), about 2.25x per level there
-//! (the DOFs 1.7-1.9x). `tests/campaign.rs` checks that every design it
-//! runs stays below its predicted peak. A design that stops before its
-//! `min_scale` (the usual case) uses less: the prediction is an upper
-//! bound, by g_M for each level it does not need. Set `min_scale` in the
-//! designs file (or `--mem` and `--time` for Slurm) to tighten it.
+//! The peak grows with the factor, nnz(L), and the time with its flops,
+//! faster on the finer levels. `tests/campaign.rs` checks that every
+//! design it runs stays below its predicted peak. A design that stops
+//! before its `min_scale` (the usual case) uses less: the prediction is an
+//! upper bound, by g_M for each level it does not need. Set `min_scale` in
+//! the designs file (or `--mem` and `--time` for Slurm) to tighten it.
 //! The time is that of the probe's machine: on a cluster, compute nodes
 //! may be faster or slower than the login node that ran the probe.
 
 use serde::{Deserialize, Serialize};
 
 /// Growth of the peak resident memory from one level to the next (an
-/// upper envelope of the measured 1.89-2.1).
-pub const MEMORY_GROWTH_PER_LEVEL: f64 = 2.25;
+/// upper envelope of the measured 1.66-3.94; module docs). Was 2.25,
+/// measured before the levels refined the axial layers too: a design of
+/// examples/campaign then used 1.08 GB against 0.67 GB predicted.
+pub const MEMORY_GROWTH_PER_LEVEL: f64 = 4.0;
 /// Growth of the wall time of a level from one level to the next (an
-/// upper envelope of the measured 1.96-2.89).
-pub const TIME_GROWTH_PER_LEVEL: f64 = 3.0;
+/// upper envelope of the measured 1.22-8.19; module docs).
+pub const TIME_GROWTH_PER_LEVEL: f64 = 8.5;
 
 /// What the probe measured on the coarsest level.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -122,7 +125,8 @@ mod tests {
             1.0,
         );
         assert_eq!(p.levels, 3);
-        assert_eq!(p.peak_bytes, Some((1000.0 * 2.25f64 * 2.25).ceil() as u64));
-        assert!((p.time_s - 2.0 * (1.0 + 3.0 + 9.0)).abs() < 1e-12);
+        let (gm, gt) = (MEMORY_GROWTH_PER_LEVEL, TIME_GROWTH_PER_LEVEL);
+        assert_eq!(p.peak_bytes, Some((1000.0 * gm * gm).ceil() as u64));
+        assert!((p.time_s - 2.0 * (1.0 + gt + gt * gt)).abs() < 1e-9);
     }
 }
