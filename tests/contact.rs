@@ -758,7 +758,8 @@ fn batched_loads_equal_loads_one_by_one() {
     assert!((d1 - d2).abs() <= 1e-10 * d1, "{d1} vs {d2}");
 }
 
-/// Goal: bad loads in a batch are refused like a single bad load.
+/// Goal: bad loads in a batch are refused like a single bad load (a
+/// non-finite entry, a vector of the wrong length).
 #[test]
 fn batched_non_finite_load_is_an_error() {
     let (m, mut s) = quarter("pair_quarter_small_tet10.msh", false);
@@ -772,4 +773,22 @@ fn batched_non_finite_load_is_an_error() {
         )
         .unwrap_err();
     assert!(matches!(e, FemError::NonFinite { .. }), "{e}");
+    // A load vector of the wrong length names what was expected, for the
+    // batch and for the single solve, instead of an index panic.
+    let short = vec![0.0; 5];
+    for e in [
+        s.solve_many(
+            &[short.clone()],
+            Enforcement::Exact,
+            ContactOptions::default(),
+        )
+        .unwrap_err(),
+        s.solve(&short, Enforcement::Exact, ContactOptions::default())
+            .unwrap_err(),
+    ] {
+        assert!(
+            matches!(e, FemError::InvalidParameter { .. }) && e.to_string().contains("5 entries"),
+            "{e}"
+        );
+    }
 }

@@ -369,6 +369,14 @@ impl ContactSolver {
     /// b = f_f − K_fc u_c, and v = K̂⁻¹ b (reused when b is the last one
     /// scaled). Returns b, v and the solves done.
     fn load_solution(&mut self, f: &[f64]) -> Result<(Vec<f64>, Vec<f64>, usize)> {
+        let n = self.model.constraints.n_dofs();
+        if f.len() != n {
+            return Err(FemError::InvalidParameter {
+                name: "contact load vector".into(),
+                value: format!("{} entries", f.len()),
+                expected: format!("one force per DOF of the mesh ({n})"),
+            });
+        }
         let uc = self.model.prescribed();
         let mut kuc = vec![0.0; uc.len()];
         self.model.matvec(&uc, &mut kuc);
