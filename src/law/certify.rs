@@ -168,7 +168,16 @@ fn solve_level(
     progress: &dyn Fn(&str),
 ) -> anyhow::Result<(Level, Vec<f64>)> {
     let mreq = mesh.request();
-    progress(&format!("meshing s = {:.2}", mesh.scale));
+    let cached = crate::study::mesh_cache::find(&mreq, &req.mesh_dir)?.is_some();
+    progress(&format!(
+        "{} s = {:.2}",
+        if cached {
+            "cached mesh"
+        } else {
+            "meshing (gmsh)"
+        },
+        mesh.scale
+    ));
     let (path, meshing_s) = ensure(
         &mreq,
         &req.mesh_dir,

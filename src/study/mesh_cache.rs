@@ -65,17 +65,24 @@ fn cached(path: &Path) -> Option<f64> {
         .and_then(|s| s.trim().parse::<f64>().ok())
 }
 
+/// The complete cached mesh of `req` in `meshes/law/` or `dir`, with its
+/// meshing time (s) as measured when it was made; None when gmsh must
+/// make it.
+pub fn find(req: &MeshRequest, dir: &Path) -> anyhow::Result<Option<(PathBuf, f64)>> {
+    let committed = super::scenes::data_dir()?
+        .join(COMMITTED_DIR)
+        .join(req.file_name());
+    Ok([committed, dir.join(req.file_name())]
+        .into_iter()
+        .find_map(|p| cached(&p).map(|t| (p, t))))
+}
+
 /// Makes (or finds in `meshes/law/` or `dir`) the mesh of `req`; `label` names it in
 /// errors. Returns the path and the meshing wall time, s.
 pub fn ensure(req: &MeshRequest, dir: &Path, label: &str) -> anyhow::Result<(PathBuf, f64)> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let committed = super::scenes::data_dir()?
-        .join(COMMITTED_DIR)
-        .join(req.file_name());
-    for path in [committed, dir.join(req.file_name())] {
-        if let Some(t) = cached(&path) {
-            return Ok((path, t));
-        }
+    if let Some(found) = find(req, dir)? {
+        return Ok(found);
     }
     let path = dir.join(req.file_name());
     let time_path = path.with_extension("time");
