@@ -44,7 +44,17 @@ enum Command {
 const GATE_FAILED_EXIT: u8 = 2;
 
 fn main() -> std::process::ExitCode {
-    match dispatch() {
+    // clap exits with 2 on a usage error, which is the failed gate's
+    // status: a mistyped flag or value exits with 1 like every error.
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) if !e.use_stderr() => e.exit(), // --help, --version: 0
+        Err(e) => {
+            let _ = e.print();
+            return std::process::ExitCode::FAILURE;
+        }
+    };
+    match dispatch(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) if e.downcast_ref::<latchfem::law::GateFailed>().is_some() => {
             eprintln!("latchfem: the stiffness gate failed: {e}");
@@ -57,8 +67,8 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-fn dispatch() -> anyhow::Result<()> {
-    match Cli::parse().command {
+fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
         Command::Run(args) => cli::run::run(&args),
         Command::Fig9(args) => cli::fig9::run(&args),
         Command::Law(args) => cli::law::run(&args),

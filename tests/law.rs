@@ -142,6 +142,31 @@ fn cli_bad_flag_exits_1_naming_it() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("--radius = -0.00004 is invalid"), "{err}");
+    // Usage errors that the argument parser catches (a value that is no
+    // number, a mistyped flag) exit 1 too, not clap's 2, which a CI gate
+    // would read as a rejected k_c; a negative value written as a separate
+    // argument is a value, and reaches the typed check.
+    for (args, names) in [
+        (&["--radius", "abc"][..], "abc"),
+        (&["--raduis", "4e-5"][..], "--raduis"),
+        (&["--radius", "-4e-5"][..], "--radius = -0.00004 is invalid"),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_latchfem"))
+            .arg("law")
+            .args(args)
+            .args(["--length", "25e-6", "--forces", "5e-3", "--out"])
+            .arg(out.path())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(names), "{args:?}: {err}");
+    }
+    let help = Command::new(env!("CARGO_BIN_EXE_latchfem"))
+        .args(["law", "--help"])
+        .output()
+        .unwrap();
+    assert_eq!(help.status.code(), Some(0));
 }
 
 fn law_cli(dir: &std::path::Path, extra: &[&str]) -> std::process::Output {
