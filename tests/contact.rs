@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 
 use fem::bc::Constraints;
 use fem::contact::{
-    half_width, ContactOptions, ContactPair, ContactSolver, Enforcement, Master, MortarOperator,
+    half_width, Candidates, Condensation, ContactOptions, ContactPair, ContactSolver, Enforcement,
+    Master, MortarOperator,
 };
 use fem::linsolve::Ordering;
 use fem::{FemError, Material, Mesh};
@@ -256,6 +257,11 @@ fn hertz_plane_strain_slab_cubic_silicon() {
 /// the scene files' boundary conditions; `total_force` (N) is the physical
 /// force, a quarter of which is applied.
 fn quarter(name: &str, plane: bool) -> (Mesh, ContactSolver) {
+    quarter_with(name, plane, Default::default())
+}
+
+/// [`quarter`] with the candidate rule `cands`.
+fn quarter_with(name: &str, plane: bool, cands: Candidates) -> (Mesh, ContactSolver) {
     let m = mesh(name);
     let mat = Material::isotropic(E, NU).unwrap();
     let mut c = Constraints::new(3 * m.n_nodes());
@@ -275,8 +281,7 @@ fn quarter(name: &str, plane: bool) -> (Mesh, ContactSolver) {
         }]
     };
     let ops = MortarOperator::new(&m, &pairs).unwrap();
-    let (s, _) =
-        ContactSolver::new(&m, &mat, E, c, ops, Ordering::Metis, Default::default()).unwrap();
+    let (s, _) = ContactSolver::new(&m, &mat, E, c, ops, Ordering::Metis, cands).unwrap();
     (m, s)
 }
 
@@ -790,5 +795,60 @@ fn batched_non_finite_load_is_an_error() {
             matches!(e, FemError::InvalidParameter { .. }) && e.to_string().contains("5 entries"),
             "{e}"
         );
+    }
+}
+
+/// Goal: the two condensations of the candidate rows (the default pruned
+/// forward solve on the plain METIS ordering, and the trailing block of a
+/// factor with the candidates' DOFs ordered last) give the same contact
+/// solution, for every enforcement, and only the second orders DOFs last.
+/// Mesh: pair_quarter_small_tet10 at 0.1-10 mN (physical), every row a
+/// candidate.
+/// Tolerance: both compute S = G K̂⁻¹ Gᵀ exactly in exact arithmetic, from
+/// factors of the same matrix in two orderings; they differ by round-off
+/// amplified by the condition of K̂ and of S (~1e-10 relative on u at
+/// most; measured 6.8e-14 to 1.6e-13); the active sets are identical.
+#[test]
+fn condensations_agree() {
+    let name = "pair_quarter_small_tet10.msh";
+    let (m, mut fwd) = quarter(name, false);
+    let trailing = Candidates {
+        condensation: Condensation::TrailingBlock,
+        ..Default::default()
+    };
+    let (_, mut tb) = quarter_with(name, false, trailing);
+    assert_eq!(
+        fwd.trailing_dofs(),
+        0,
+        "the forward solve orders nothing last"
+    );
+    assert!(
+        tb.trailing_dofs() > 0,
+        "the trailing block orders the candidates last"
+    );
+    assert_eq!(fwd.candidate_rows(), tb.candidate_rows());
+    assert_eq!(
+        fwd.candidate_rows().len(),
+        fwd.rows().rows.len(),
+        "every row"
+    );
+    for enf in enforcements() {
+        for f in [0.1e-3, 1e-3, 5e-3, 10e-3] {
+            let b = load(&m, f / 4.0);
+            let (u1, r1) = fwd.solve(&b, enf, ContactOptions::default()).unwrap();
+            let (u2, r2) = tb.solve(&b, enf, ContactOptions::default()).unwrap();
+            let scale = u1.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
+            let diff = u1
+                .iter()
+                .zip(&u2)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0f64, f64::max);
+            println!("{enf:?} F = {f}: relative difference {:.1e}", diff / scale);
+            assert!(
+                diff <= 1e-10 * scale,
+                "{enf:?} F = {f}: {diff:.2e} of {scale:.2e}"
+            );
+            assert_eq!(r1.active_points, r2.active_points, "{enf:?} F = {f}");
+        }
     }
 }

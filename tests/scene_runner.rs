@@ -655,3 +655,18 @@ fn free_body_scene_is_rejected() {
         );
     }
 }
+
+/// Goal: a contact condensation other than the two methods is rejected,
+/// naming the key, the bad value and the choices. Scene:
+/// `bad_condensation.toml` (condensation = "schur").
+#[test]
+fn unknown_condensation_is_rejected() {
+    assert_fails(
+        "bad_condensation.toml",
+        &[
+            "contact[0].condensation",
+            "\"schur\"",
+            "\"forward-solve\" or \"trailing-block\"",
+        ],
+    );
+}

@@ -6,7 +6,9 @@
 //! and the solve (for contact: the condensed system from the factor's
 //! trailing block and its active-set loop). The two run in interleaved
 //! pairs so that the machine's load affects both alike; the figure is the
-//! ratio per pair.
+//! ratio per pair. A third run in each set condenses the contact rows by
+//! the other method (their DOFs ordered last, the factor's trailing
+//! block), so both are measured against the same baseline.
 
 use std::time::Instant;
 
@@ -19,10 +21,15 @@ use crate::scene::{self, FixSpec, LoadedScene};
 pub struct Pair {
     /// The contact load.
     pub contact_s: f64,
+    /// The contact load with the candidates' DOFs ordered last
+    /// ([`fem::contact::Condensation::TrailingBlock`]).
+    pub trailing_s: f64,
     /// The elasticity solve.
     pub elasticity_s: f64,
     /// The contact run's phases (assembly, analysis, factorisation, solve), s.
     pub contact_phases: Vec<(String, f64)>,
+    /// The trailing-block contact run's phases, s.
+    pub trailing_phases: Vec<(String, f64)>,
     /// The elasticity run's phases, s.
     pub elasticity_phases: Vec<(String, f64)>,
 }
@@ -69,21 +76,38 @@ fn timed(ls: &LoadedScene) -> anyhow::Result<(f64, Vec<(String, f64)>, usize)> {
     Ok((dt, r.timings_s.into_iter().collect(), r.free_dofs))
 }
 
-/// Runs `pairs` interleaved pairs on the default scene.
+/// The contact scene with the condensation of the candidates' trailing
+/// block (their DOFs ordered last) instead of the default forward solve.
+fn trailing(ls: &LoadedScene) -> anyhow::Result<LoadedScene> {
+    let mut sc = ls.scene.clone();
+    for c in sc.contact.iter_mut() {
+        c.condensation = Some("trailing-block".into());
+    }
+    sc.mesh = ls.mesh_path.display().to_string();
+    Ok(scene::from_scene(sc, &ls.path)?)
+}
+
+/// Runs `pairs` interleaved triples (contact with the default
+/// condensation, contact with the trailing block, elasticity) on the
+/// default scene.
 pub fn compare(pairs: usize) -> anyhow::Result<Comparison> {
     let path = crate::study::scene_path("pair-quarter")?;
     let ls = crate::study::load_scene_with(&path, &Default::default())?;
     let el = held(&ls)?;
+    let tb = trailing(&ls)?;
     let mut out = Vec::new();
     let mut free_dofs = 0;
     for _ in 0..pairs {
         let (contact_s, contact_phases, n) = timed(&ls)?;
+        let (trailing_s, trailing_phases, _) = timed(&tb)?;
         let (elasticity_s, elasticity_phases, _) = timed(&el)?;
         free_dofs = n;
         out.push(Pair {
             contact_s,
+            trailing_s,
             elasticity_s,
             contact_phases,
+            trailing_phases,
             elasticity_phases,
         });
     }
@@ -93,38 +117,49 @@ pub fn compare(pairs: usize) -> anyhow::Result<Comparison> {
     })
 }
 
-/// Prints the pairs and the median ratio.
+/// Median, smallest and largest of `v`.
+fn spread(mut v: Vec<f64>) -> Option<(f64, f64, f64)> {
+    v.sort_by(|a, b| a.total_cmp(b));
+    Some((*v.get(v.len() / 2)?, v[0], v[v.len() - 1]))
+}
+
+/// Prints the pairs and the median ratios.
 pub fn print(c: &Comparison) {
     println!(
         "Contact against elasticity (pair-quarter TET10, {} free DOFs, one exact contact load against the same mesh with both bodies held; whole runs):",
         c.free_dofs
     );
-    let mut ratios = Vec::new();
+    let phases = |v: &[(String, f64)]| {
+        v.iter()
+            .map(|(k, t)| format!("{k} {t:.2}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     for (i, p) in c.pairs.iter().enumerate() {
-        let phases = |v: &[(String, f64)]| {
-            v.iter()
-                .map(|(k, t)| format!("{k} {t:.2}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let r = p.contact_s / p.elasticity_s;
-        ratios.push(r);
         println!(
-            "  pair {}: contact {:.2} s ({}), elasticity {:.2} s ({}): ratio {r:.2}",
+            "  run {}: contact {:.2} s ({}); contact, trailing block {:.2} s ({}); elasticity {:.2} s ({}): ratios {:.2} and {:.2}",
             i + 1,
             p.contact_s,
             phases(&p.contact_phases),
+            p.trailing_s,
+            phases(&p.trailing_phases),
             p.elasticity_s,
-            phases(&p.elasticity_phases)
+            phases(&p.elasticity_phases),
+            p.contact_s / p.elasticity_s,
+            p.trailing_s / p.elasticity_s,
         );
     }
-    ratios.sort_by(|a, b| a.total_cmp(b));
-    if let Some(m) = ratios.get(ratios.len() / 2) {
+    let ratio =
+        |f: fn(&Pair) -> f64| spread(c.pairs.iter().map(|p| f(p) / p.elasticity_s).collect());
+    if let Some((m, lo, hi)) = ratio(|p| p.contact_s) {
         println!(
-            "  contact / elasticity: median {m:.2} over {} pairs (range {:.2}-{:.2}; issue 16 asks at most 1.3)",
-            ratios.len(),
-            ratios[0],
-            ratios[ratios.len() - 1]
+            "  contact / elasticity: median {m:.2} over {} runs (range {lo:.2}-{hi:.2}; issue 16 asks at most 1.3)",
+            c.pairs.len()
+        );
+    }
+    if let Some((m, lo, hi)) = ratio(|p| p.trailing_s) {
+        println!(
+            "  contact with the trailing block / elasticity: median {m:.2} (range {lo:.2}-{hi:.2})"
         );
     }
 }

@@ -241,6 +241,7 @@ pub fn scene(req: &LawRequest, kind: SceneKind, mesh: &Path) -> Scene {
         penetration_tolerance: None,
         max_iterations: None,
         candidate_gap: None,
+        condensation: None,
     };
     let mut deflection = DeflectionSpec {
         group: "load_b".into(),

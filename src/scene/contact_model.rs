@@ -38,7 +38,15 @@ pub const CANDIDATE_GAP_SAFETY: f64 = 2.0;
 /// (m) if given; else, with `[geometry]`, [`CANDIDATE_GAP_SAFETY`] times
 /// Eq. (3)'s approach at that force; else every row.
 pub fn candidates_for(ls: &LoadedScene, max_force_n: Option<f64>) -> fem::contact::Candidates {
-    let mut c = fem::contact::Candidates::default();
+    let mut c = fem::contact::Candidates {
+        condensation: ls
+            .scene
+            .contact
+            .first()
+            .and_then(|c| super::validate::condensation_of(c).ok())
+            .unwrap_or_default(),
+        ..Default::default()
+    };
     if let Some(g) = ls.scene.contact.first().and_then(|c| c.candidate_gap) {
         c.gap_m = Some(g);
         return c;

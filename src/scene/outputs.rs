@@ -44,10 +44,11 @@ pub struct ContactResult {
     /// Linear solves of the full system done for this load (the load
     /// vector, recoveries, and columns of rows outside the candidates).
     pub solves: usize,
-    /// Rows whose DOFs the factorisation ordered last.
+    /// Rows condensed once, from the factor (the candidates).
     #[serde(default)]
     pub candidate_rows: usize,
-    /// DOFs of the factor's trailing block.
+    /// DOFs of the factor's trailing block (0 with the default
+    /// forward-solve condensation, which orders nothing last).
     #[serde(default)]
     pub trailing_dofs: usize,
     /// Rows outside the candidates whose columns were solved in full.

@@ -265,6 +265,11 @@ pub struct ContactSpec {
     /// approach at the scene's force with `[geometry]`, else every row).
     #[serde(default)]
     pub candidate_gap: Option<f64>,
+    /// How the condensed system on the candidate rows is formed:
+    /// "forward-solve" (default: a pruned forward solve on the plain
+    /// ordering) or "trailing-block" (the candidates' DOFs ordered last).
+    #[serde(default)]
+    pub condensation: Option<String>,
 }
 
 /// A point support: fixes components of the node of `group` nearest `near`.

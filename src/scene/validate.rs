@@ -176,6 +176,13 @@ impl Scene {
                     "the same enforcement and penalty for every contact pair",
                 ));
             }
+            condensation_of(c).map_err(|v| {
+                inv.err(
+                    &k("condensation"),
+                    v,
+                    "\"forward-solve\" or \"trailing-block\"",
+                )
+            })?;
             if c.max_iterations == Some(0) {
                 return Err(inv.err(&k("max_iterations"), "0".into(), "at least 1"));
             }
@@ -244,6 +251,16 @@ impl Scene {
             }
         }
         Ok(())
+    }
+}
+
+/// The condensation of a contact spec, or the value that is not one.
+pub fn condensation_of(c: &ContactSpec) -> Result<fem::contact::Condensation, String> {
+    use fem::contact::Condensation;
+    match c.condensation.as_deref() {
+        None | Some("forward-solve") => Ok(Condensation::ForwardSolve),
+        Some("trailing-block") => Ok(Condensation::TrailingBlock),
+        Some(other) => Err(format!("{other:?}")),
     }
 }
 

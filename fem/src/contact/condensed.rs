@@ -2,21 +2,26 @@
 //! constraint rows, and the recovery of the displacement.
 //!
 //! # Where S comes from
-//! The candidate rows touch only the DOFs c that the factorisation orders
-//! last. With P K̂ Pᵀ = L Lᵀ and c last, (K̂⁻¹)_cc = (L₂₂ L₂₂ᵀ)⁻¹, so for rows
-//! supported on c
-//!
-//!   S = G_c (L₂₂ L₂₂ᵀ)⁻¹ G_cᵀ = Wᵀ W,   W = L₂₂⁻¹ G_cᵀ,
-//!
-//! a dense triangular solve and a Gram product on the trailing block of
-//! the factor: no solve of the full system. (The trailing block is the
-//! Cholesky factor of the Schur complement of K̂ on c; e.g. Davis, Direct
-//! Methods for Sparse Linear Systems, SIAM 2006, §4.)
+//! With P K̂ Pᵀ = L Lᵀ, S = G K̂⁻¹ Gᵀ = Wᵀ W with W = L⁻¹ P Gᵀ: a forward
+//! solve and a Gram product, no backward solve. Two ways, chosen by
+//! [`Condensation`]:
+//! - forward solve (the default): column j of W is nonzero only on the
+//!   elimination-tree ancestors of row j's DOFs, so the forward solve of
+//!   all candidate rows together visits only those supernodes
+//!   (`SparseCholesky::inverse_gram`); the factor keeps the plain METIS
+//!   ordering.
+//! - trailing block: the candidate rows touch only the DOFs c that the
+//!   factorisation orders last. With c last, (K̂⁻¹)_cc = (L₂₂ L₂₂ᵀ)⁻¹, so
+//!   W = L₂₂⁻¹ G_cᵀ is a dense triangular solve on the trailing block of
+//!   the factor (the Cholesky factor of the Schur complement of K̂ on c;
+//!   e.g. Davis, Direct Methods for Sparse Linear Systems, SIAM 2006, §4).
+//!   Ordering c last costs fill.
 //!
 //! A row outside the candidates that a solution would violate gets its
 //! column K̂⁻¹ G_kᵀ from a full solve (batched), and S_jk = G_j (K̂⁻¹ G_kᵀ)
 //! for every row j: slower, equally exact.
 
+use super::enforcement::Condensation;
 use crate::error::Result;
 use crate::linsolve::{gram, lower_solve};
 use crate::system::ReducedSystem;
@@ -50,11 +55,16 @@ pub(crate) struct Condensed {
 }
 
 impl Condensed {
-    /// S on the candidate rows from the factor's trailing block.
-    /// `candidates` are rows whose DOFs are all among the trailing
-    /// equations of `sys` (their free indices in pivot order are
-    /// `sys.last_equations()`).
-    pub(crate) fn new(sys: &ReducedSystem, rows: &[SparseRow], candidates: &[usize]) -> Self {
+    /// S on the candidate rows, formed as `how` says. With
+    /// [`Condensation::TrailingBlock`] the candidates' DOFs must all be
+    /// among the trailing equations of `sys` (their free indices in pivot
+    /// order are `sys.last_equations()`).
+    pub(crate) fn new(
+        sys: &ReducedSystem,
+        rows: &[SparseRow],
+        candidates: &[usize],
+        how: Condensation,
+    ) -> Self {
         let nrows = rows.len();
         let mut cand_pos = vec![NONE; nrows];
         for (q, &j) in candidates.iter().enumerate() {
@@ -63,6 +73,9 @@ impl Condensed {
         let n_cand = candidates.len();
         let s_cc = if n_cand == 0 {
             Vec::new()
+        } else if how == Condensation::ForwardSolve {
+            let cols: Vec<SparseRow> = candidates.iter().map(|&j| rows[j].clone()).collect();
+            sys.solver().inverse_gram(&cols)
         } else {
             let last = sys.last_equations();
             let m = last.len();

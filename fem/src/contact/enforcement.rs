@@ -72,11 +72,12 @@ impl Default for ContactOptions {
     }
 }
 
-/// Which rows the factorisation prepares for (the *candidates*): their
-/// DOFs are ordered last, and the condensed system on them comes from the
-/// factor's trailing block by dense algebra. Other rows stay exact: a row
-/// outside the candidates that the solution would violate is added with
-/// its column K̂⁻¹Gᵀ solved in full (slower, still exact).
+/// Which rows the factorisation prepares for (the *candidates*), and how
+/// the condensed system S = G K̂⁻¹ Gᵀ on them is formed (by dense algebra
+/// on the factor, without solves of the full system; see
+/// [`Condensation`]). Other rows stay exact: a row outside the candidates
+/// that the solution would violate is added with its column K̂⁻¹Gᵀ
+/// solved in full (slower, still exact).
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct Candidates {
     /// Rows whose initial nodal gap is within this distance (m) of the
@@ -84,10 +85,13 @@ pub struct Candidates {
     /// only close if its gap is below the approach of the two bodies, so
     /// a bound of the largest approach expected suffices.
     pub gap_m: Option<f64>,
-    /// At most this many DOFs in the trailing block (its dense factor
-    /// costs m³/3 flops and 8m² bytes); beyond it, the rows of smallest
-    /// gap are taken.
+    /// At most this many DOFs under the candidate rows (with
+    /// [`Condensation::TrailingBlock`] the dense trailing factor costs
+    /// m³/3 flops and 8m² bytes); beyond it, the rows of smallest gap are
+    /// taken.
     pub max_dofs: usize,
+    /// How S on the candidates is formed.
+    pub condensation: Condensation,
 }
 
 impl Default for Candidates {
@@ -95,8 +99,30 @@ impl Default for Candidates {
         Candidates {
             gap_m: None,
             max_dofs: DEFAULT_MAX_TRAILING_DOFS,
+            condensation: Condensation::default(),
         }
     }
+}
+
+/// How the condensed system on the candidate rows is formed from the
+/// one factorisation.
+///
+/// Measured by `latchfem bench --contact-pairs` on the default scene
+/// (212,625 free DOFs, 285 candidate rows on 6,746 DOFs): ordering the
+/// candidates last made the factorisation 1.7x slower than the plain
+/// METIS ordering (each separator's front carries the candidate DOFs of
+/// its subdomain), so the forward solve is the default.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
+pub enum Condensation {
+    /// The plain METIS ordering; S = Wᵀ W with W = L⁻¹ P Gᵀ from one
+    /// forward solve pruned to the elimination-tree paths of the
+    /// candidates' DOFs (`SparseCholesky::inverse_gram`).
+    #[default]
+    ForwardSolve,
+    /// The candidates' DOFs ordered last; S from the factor's trailing
+    /// block L₂₂ (the Cholesky factor of the Schur complement on them):
+    /// W = L₂₂⁻¹ G_cᵀ, a dense triangular solve, and S = Wᵀ W.
+    TrailingBlock,
 }
 
 /// Default cap of the trailing block: 12,000 DOFs is 1.2 GB of dense
@@ -119,9 +145,14 @@ pub const REGULARISATION_GAP: f64 = 1e-6;
 pub const ACTIVATION_PENETRATION: f64 = 1e-12;
 
 /// The refinement of the condensed unknowns stops when a correction is
-/// below this fraction of their largest magnitude: round-off of a dense
-/// LU solve of these systems (condition numbers up to about 1e4).
-pub const CORRECTION_ROUNDOFF: f64 = 1e-12;
+/// below this fraction of their largest magnitude: the round-off of the
+/// recovery solve itself, whose relative residual is 1e-13 to 1e-11
+/// (`system::REFINE_ABOVE`; 1.1e-11 on the default scene), and of a dense
+/// LU solve of these systems (condition numbers up to about 1e4). On the
+/// default scene the first correction is 3.2e-12 of z: skipping it (the
+/// bound was 1e-12) saves one solve of the full system and changes the
+/// deflection by 3e-16 and the force balance not at all (measured).
+pub const CORRECTION_ROUNDOFF: f64 = 1e-11;
 
 /// Refinement steps of the condensed unknowns at most (each costs one
 /// linear solve): two are enough when the first only corrects round-off.

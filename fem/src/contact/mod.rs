@@ -34,7 +34,7 @@ pub mod segment;
 pub mod solver;
 
 pub use active_set::IterationRecord;
-pub use enforcement::{Candidates, ContactOptions, Enforcement};
+pub use enforcement::{Candidates, Condensation, ContactOptions, Enforcement};
 pub use mortar::{ConstraintRow, ContactPair, Master, MortarOperator};
 pub use post::{body_partition, force_balance, half_width, BodyPartition};
 pub use solver::{BuildTimings, ContactReport, ContactSolver};

@@ -1,8 +1,9 @@
 //! Frictionless contact at the price of one factorisation: the stiffness
-//! is factorised once with the contact DOFs ordered last, the condensed
-//! contact system comes from the factor's trailing block, and every load
-//! costs an active-set iteration on a dense system plus one recovery
-//! solve.
+//! is factorised once, the condensed contact system on the candidate rows
+//! comes from one pruned forward solve (or, as an option, from the
+//! trailing block of a factor with the contact DOFs ordered last), and
+//! every load costs an active-set iteration on a dense system plus its
+//! recovery solves.
 //!
 //! # Formulation
 //! Small strain and fixed geometry: the stiffness K does not depend on the
@@ -30,11 +31,12 @@
 //!
 //! # One factorisation
 //! The rows that can close (the [`Candidates`]: initial gap below a
-//! bound, C0 included) touch a small set c of DOFs, ordered last; the
-//! condensed entries S_jk = G_j K̂⁻¹ G_kᵀ on them come from the trailing
-//! block of the factor ([`super::condensed`]). Each load then solves the
-//! dense active-set iteration ([`super::active_set`]) and recovers
-//! u = K̂⁻¹ (b + Σ G_kᵀ z_k) with one solve; a load sweep reuses everything.
+//! bound, C0 included) are condensed once: S_jk = G_j K̂⁻¹ G_kᵀ on them
+//! ([`super::condensed`]), by default as Wᵀ W with W = L⁻¹ P Gᵀ from a
+//! forward solve that visits only the elimination-tree paths of their
+//! DOFs ([`Condensation`]). Each load then solves the dense active-set
+//! iteration ([`super::active_set`]) and recovers u = K̂⁻¹ (b + Σ G_kᵀ z_k)
+//! with one solve; a load sweep reuses everything.
 //! Rows outside the candidates are checked on the recovered u; one that
 //! would penetrate joins the iteration with its column solved in full.
 
@@ -43,8 +45,8 @@ mod batch;
 use super::active_set::{self, pressures, IterationRecord, Load};
 use super::condensed::{dot_sparse, Condensed, SparseRow};
 use super::enforcement::{
-    Candidates, ContactOptions, Enforcement, ACTIVATION_PENETRATION, CORRECTION_ROUNDOFF,
-    PARALLEL_LOAD, REGULARISATION_GAP,
+    Candidates, Condensation, ContactOptions, Enforcement, ACTIVATION_PENETRATION,
+    CORRECTION_ROUNDOFF, PARALLEL_LOAD, REGULARISATION_GAP,
 };
 use super::mortar::MortarOperator;
 use super::post::node_bodies;
@@ -251,7 +253,7 @@ fn free_rows(
 
 impl ContactSolver {
     /// Assembles K, builds the contact rows of `ops`, factorises K̂ with
-    /// the DOFs of the `candidates` ordered last (with METIS; with AMD
+    /// the `candidates` condensed as their rule says (with METIS; with AMD
     /// every row takes the full-solve path) and builds the condensed system
     /// on them.
     ///
@@ -266,9 +268,13 @@ impl ContactSolver {
         candidates: Candidates,
     ) -> Result<(Self, BuildTimings)> {
         let c0 = regularised_rows(&ops);
-        let (cands, last_nodes) = match ordering {
+        let (cands, cand_nodes) = match ordering {
             Ordering::Metis => candidate_rows(&ops, &c0, candidates),
             Ordering::Amd => (Vec::new(), Vec::new()),
+        };
+        let last_nodes = match candidates.condensation {
+            Condensation::TrailingBlock => cand_nodes,
+            Condensation::ForwardSolve => Vec::new(),
         };
         let couplings: Vec<Vec<usize>> = c0
             .iter()
@@ -305,7 +311,7 @@ impl ContactSolver {
             .collect();
         let e_over_h: Vec<f64> = ops.rows.iter().map(|r| young / r.depth).collect();
         let t3 = std::time::Instant::now();
-        let cond = Condensed::new(&model.sys, &rows_free, &cands);
+        let cond = Condensed::new(&model.sys, &rows_free, &cands, candidates.condensation);
         let t = BuildTimings {
             assembly: model.timings.assembly,
             analysis: model.timings.analysis,
@@ -341,7 +347,7 @@ impl ContactSolver {
         &self.c0
     }
 
-    /// The candidate rows (their DOFs ordered last).
+    /// The candidate rows (condensed once).
     pub fn candidate_rows(&self) -> &[usize] {
         &self.candidates
     }

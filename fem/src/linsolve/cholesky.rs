@@ -458,6 +458,48 @@ impl SparseCholesky {
         }
     }
 
+    /// Bᵀ A⁻¹ B for the sparse columns `cols` of B (each a list of
+    /// (equation, value) in the caller's numbering): m×m, column-major.
+    ///
+    /// On the supernodal factor this is Wᵀ W with W = L⁻¹ P B from one
+    /// forward solve that visits only the supernodes on the
+    /// elimination-tree paths from B's nonzeros to the root: half a solve
+    /// per column at most, and no solve where a column has no reach. On
+    /// faer's simplicial factor (small systems) it solves the columns in
+    /// full.
+    ///
+    /// # Panics
+    /// Before a successful factorisation, or with an equation out of range.
+    pub fn inverse_gram(&self, cols: &[Vec<(usize, f64)>]) -> Vec<f64> {
+        assert!(self.factored, "inverse_gram before a factorisation");
+        let n = self.pattern.n;
+        let m = cols.len();
+        if m == 0 {
+            return Vec::new();
+        }
+        if let Some(l) = layout(&self.structure) {
+            let inv = match &self.structure {
+                Structure::Nodes(s) => Some(&s.perm_inv[..]),
+                Structure::Faer(f) => f.perm().map(|p| p.arrays().1),
+            };
+            return solve::forward_gram(l, &self.l_values, inv, cols, self.par);
+        }
+        let mut x = vec![0.0; n * m];
+        for (q, col) in cols.iter().enumerate() {
+            for &(i, v) in col {
+                x[q * n + i] += v;
+            }
+        }
+        self.solve_in_place(&mut x, m);
+        let mut s = vec![0.0; m * m];
+        for (q, col) in cols.iter().enumerate() {
+            for (k, xk) in x.chunks(n).enumerate() {
+                s[k * m + q] = col.iter().map(|&(i, v)| v * xk[i]).sum();
+            }
+        }
+        s
+    }
+
     /// Equations ordered last ([`AnalysisOptions::last_nodes`]).
     pub fn n_last(&self) -> usize {
         self.n_last

@@ -141,3 +141,94 @@ pub(crate) fn count(ss: &dyn Layout) -> (usize, f64) {
     }
     (nnz, flops)
 }
+
+/// S = Wᵀ W with W = L⁻¹ P B, for the sparse columns `cols` of B
+/// (each a list of (equation in the caller's numbering, value)); with
+/// P A Pᵀ = L Lᵀ this is Bᵀ A⁻¹ B, m×m column-major. `perm_inv[old] = new`.
+///
+/// Only the forward solve is needed, and it is pruned: column j of W is
+/// zero outside the elimination-tree ancestors of the supernodes that hold
+/// B's nonzeros (Gilbert 1994, "Predicting structure in sparse matrix
+/// computations", SIAM J. Matrix Anal. Appl. 15:62), so the supernodes
+/// off those paths are skipped and W is stored on the marked supernodes'
+/// rows only. The supernodal etree: the parent of a supernode is the one
+/// holding the first row below it.
+pub(crate) fn forward_gram(
+    ss: &dyn Layout,
+    l: &[f64],
+    perm_inv: Option<&[usize]>,
+    cols: &[Vec<(usize, f64)>],
+    par: Par,
+) -> Vec<f64> {
+    let (n, ns, m) = (ss.n(), ss.n_super(), cols.len());
+    let (begin, end, row_ptr, rows) = (ss.begin(), ss.end(), ss.row_ptr(), ss.rows());
+    let mut super_of = vec![0u32; n];
+    for s in 0..ns {
+        super_of[begin[s]..end[s]].fill(s as u32);
+    }
+    let parent = |s: usize| -> Option<usize> {
+        (row_ptr[s + 1] > row_ptr[s]).then(|| super_of[rows[row_ptr[s]]] as usize)
+    };
+    let new_of = |old: usize| perm_inv.map_or(old, |p| p[old]);
+    // Mark the ancestors of every supernode holding a nonzero of B.
+    let mut marked = vec![false; ns];
+    for &(i, _) in cols.iter().flatten() {
+        let mut s = Some(super_of[new_of(i)] as usize);
+        while let Some(t) = s.filter(|&t| !marked[t]) {
+            marked[t] = true;
+            s = parent(t);
+        }
+    }
+    // Rows of W kept: the marked supernodes' columns, compactly.
+    const NONE: usize = usize::MAX;
+    let mut offset = vec![NONE; ns];
+    let mut r_total = 0;
+    for s in (0..ns).filter(|&s| marked[s]) {
+        offset[s] = r_total;
+        r_total += end[s] - begin[s];
+    }
+    let compact = |r: usize| {
+        let s = super_of[r] as usize;
+        offset[s] + (r - begin[s])
+    };
+    let mut x = vec![0.0; r_total * m];
+    for (q, col) in cols.iter().enumerate() {
+        for &(i, v) in col {
+            x[q * r_total + compact(new_of(i))] += v;
+        }
+    }
+    let mut tmp = Vec::new();
+    for s in (0..ns).filter(|&s| marked[s]) {
+        let (w, o) = (end[s] - begin[s], offset[s]);
+        let pat = &rows[row_ptr[s]..row_ptr[s + 1]];
+        let (top, bot) = blocks(ss, l, s);
+        // Small supernodes: threads cost more than they save.
+        let p_s = if w * (w + pat.len()) * m > 1 << 20 {
+            par
+        } else {
+            Par::Seq
+        };
+        let mut xm = MatMut::from_column_major_slice_mut(&mut x, r_total, m);
+        let mut xs = xm.rb_mut().subrows_mut(o, w);
+        solve_lower_triangular_in_place(top, xs.rb_mut(), p_s);
+        if pat.is_empty() {
+            continue;
+        }
+        let p = pat.len();
+        tmp.resize(p * m, 0.0);
+        let t = MatMut::from_column_major_slice_mut(&mut tmp[..p * m], p, m);
+        matmul(t, Accum::Replace, bot, xs.rb(), 1.0, p_s);
+        let targets: Vec<usize> = pat.iter().map(|&r| compact(r)).collect();
+        for c in 0..m {
+            let xc = &mut x[c * r_total..(c + 1) * r_total];
+            for (&r, &v) in targets.iter().zip(&tmp[c * p..(c + 1) * p]) {
+                xc[r] -= v;
+            }
+        }
+    }
+    let mut s_mat = vec![0.0; m * m];
+    let w_all = MatRef::from_column_major_slice(&x, r_total, m);
+    let out = MatMut::from_column_major_slice_mut(&mut s_mat, m, m);
+    matmul(out, Accum::Replace, w_all.transpose(), w_all, 1.0, par);
+    s_mat
+}

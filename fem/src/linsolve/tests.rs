@@ -312,3 +312,86 @@ fn concurrent_metis_orderings_are_identical() {
         );
     }
 }
+
+/// Sparse columns for `inverse_gram`: a few local ones (one or two nodes,
+/// so that the forward solve is pruned to their tree paths), one spread
+/// over many equations, and one repeated equation (entries add).
+fn sparse_columns(n: usize) -> Vec<Vec<(usize, f64)>> {
+    vec![
+        vec![(0, 1.0)],
+        vec![(n / 2, 0.7), (n / 2 + 1, -0.4)],
+        vec![(n - 1, 2.0), (n - 3, 0.5)],
+        (0..n).step_by(7).map(|i| (i, (i as f64).cos())).collect(),
+        vec![(n / 3, 1.0), (n / 3, 0.5)],
+    ]
+}
+
+/// Bᵀ A⁻¹ B by full solves of B's columns: the reference of
+/// `inverse_gram`'s pruned forward solve.
+fn gram_by_solves(ch: &SparseCholesky, n: usize, cols: &[Vec<(usize, f64)>]) -> Vec<f64> {
+    let m = cols.len();
+    let mut x = vec![0.0; n * m];
+    for (q, c) in cols.iter().enumerate() {
+        for &(i, v) in c {
+            x[q * n + i] += v;
+        }
+    }
+    let b = x.clone();
+    ch.solve_in_place(&mut x, m);
+    let mut s = vec![0.0; m * m];
+    for p in 0..m {
+        for q in 0..m {
+            s[q * m + p] = (0..n).map(|i| b[p * n + i] * x[q * n + i]).sum();
+        }
+    }
+    s
+}
+
+/// Goal: `inverse_gram` gives Bᵀ A⁻¹ B for sparse B on every structure:
+/// faer's supernodal factor with METIS and with AMD, the node-graph one
+/// of the tree-parallel loop, and faer's simplicial factor of a small
+/// matrix (the fallback by full solves), against full solves of the same
+/// factor, and on the small matrix against nalgebra's dense inverse.
+/// Tolerance 1e-12 relative: the pruned forward solve and the Gram product
+/// differ from the full solves only in the order of the sums, on matrices
+/// with κ ≤ 210 (`grid3`) and κ ≈ 3 (`grid`).
+#[test]
+fn inverse_gram_is_bt_ainv_b() {
+    let (pat, vals, node_of) = grid3(11, 10, 9);
+    let n = pat.n;
+    let cols = sparse_columns(n);
+    for (ordering, numeric) in [
+        (Ordering::Metis, Numeric::Faer),
+        (Ordering::Amd, Numeric::Faer),
+        (Ordering::Metis, Numeric::TreeParallel),
+    ] {
+        let opts = AnalysisOptions {
+            ordering,
+            numeric,
+            ..Default::default()
+        };
+        let mut ch = SparseCholesky::analyse(pat.clone(), &node_of, &opts).unwrap();
+        ch.factorize(&vals).unwrap();
+        let got = ch.inverse_gram(&cols);
+        let want = gram_by_solves(&ch, n, &cols);
+        let d = rel_diff(&got, &want);
+        assert!(d < 1e-12, "{ordering:?}/{numeric:?}: {d:e}");
+    }
+    let (pat, vals, a) = grid(12, 9);
+    let n = pat.n;
+    let node_of: Vec<usize> = (0..n).collect();
+    let mut ch = SparseCholesky::analyse(pat, &node_of, &AnalysisOptions::default()).unwrap();
+    ch.factorize(&vals).unwrap();
+    let cols = sparse_columns(n);
+    let got = ch.inverse_gram(&cols);
+    let mut bm = DMatrix::<f64>::zeros(n, cols.len());
+    for (q, c) in cols.iter().enumerate() {
+        for &(i, v) in c {
+            bm[(i, q)] += v;
+        }
+    }
+    let want = bm.transpose() * a.try_inverse().unwrap() * &bm;
+    let d = rel_diff(&got, want.as_slice());
+    assert!(d < 1e-12, "small grid: {d:e}");
+    assert!(ch.inverse_gram(&[]).is_empty());
+}
