@@ -17,6 +17,7 @@ pub mod linsolve;
 pub mod material;
 pub mod memory;
 pub mod mesh;
+pub mod mixed;
 pub mod post;
 pub mod problem;
 pub mod quadrature;

@@ -9,7 +9,9 @@
 use crate::assembly::{BlockMatrix, BlockPattern};
 use crate::bc::{Constraints, COMPONENTS};
 use crate::error::{FemError, Result};
-use crate::linsolve::{AnalysisOptions, FactorError, FactorStats, SparseCholesky, UpperCsc};
+use crate::linsolve::{
+    AnalysisOptions, FactorError, FactorStats, SingleFactor, SparseCholesky, UpperCsc,
+};
 
 /// Marker for a constrained DOF in [`ReducedSystem::free_of_dof`].
 pub const FIXED: usize = usize::MAX;
@@ -182,23 +184,44 @@ impl ReducedSystem {
                 self.values = values;
                 Ok(())
             }
-            Err(FactorError::TooLarge {
+            Err(e) => Err(self.factor_error(e)),
+        }
+    }
+
+    /// A single-precision factorisation of the values last factorised
+    /// (the f64 factor stays): see [`crate::mixed`].
+    pub fn factorize_single(&self) -> Result<SingleFactor> {
+        self.solver
+            .factorize_single(&self.values)
+            .map_err(|e| self.factor_error(e))
+    }
+
+    /// The typed error of a failed factorisation, naming the node and
+    /// component of a bad pivot.
+    fn factor_error(&self, e: FactorError) -> FemError {
+        match e {
+            FactorError::TooLarge {
                 need_bytes,
                 available_bytes,
-            }) => Err(FemError::FactorTooLarge {
+            } => FemError::FactorTooLarge {
                 n: self.n_free(),
                 nnz_l: self.stats().nnz_l,
                 predicted_gb: need_bytes as f64 / 1e9,
                 available_gb: available_bytes as f64 / 1e9,
-            }),
-            Err(FactorError::NonPositivePivot { equation: eq }) => {
+            },
+            FactorError::NonPositivePivot { equation: eq } => {
                 let dof = self.dof_of_free[eq];
-                Err(FemError::NotPositiveDefinite {
+                FemError::NotPositiveDefinite {
                     equation: eq,
                     node_tag: self.node_tags[dof / 3],
                     component: COMPONENTS[dof % 3],
-                })
+                }
             }
+            FactorError::Unsupported { what } => FemError::InvalidParameter {
+                name: "numeric".into(),
+                value: what.into(),
+                expected: "faer's numeric loop (Numeric::Faer)".into(),
+            },
         }
     }
 

@@ -47,7 +47,7 @@ pub struct Comparison {
 /// bodies are clamped on their loaded faces and carry the same loads on
 /// their contact (slave) surface instead, so that the mesh, and all but
 /// the few DOFs of the coarse loaded faces, stay free.
-fn held(ls: &LoadedScene) -> anyhow::Result<LoadedScene> {
+pub(super) fn held(ls: &LoadedScene) -> anyhow::Result<LoadedScene> {
     let mut sc = ls.scene.clone();
     let slave = sc
         .contact

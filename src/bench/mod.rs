@@ -11,6 +11,7 @@
 
 pub mod contact;
 pub mod factor;
+pub mod mixed;
 
 use std::time::Instant;
 
@@ -50,6 +51,26 @@ pub struct BenchOptions {
     pub contact_pairs: usize,
     /// Interleaved pairs of load sweeps (one by one, batched); 0 skips.
     pub sweep_pairs: usize,
+    /// Meshes of the mixed-precision measurement ([`mixed`]),
+    /// comma-separated in the `fig9_mesh` syntax, or "none".
+    pub mixed: String,
+}
+
+impl BenchOptions {
+    /// The meshes of `mixed`; a spec that does not parse is an error
+    /// naming `--mixed` and the spec.
+    pub fn mixed_meshes(&self) -> anyhow::Result<Vec<crate::study::MeshSpec>> {
+        if self.mixed.trim() == "none" {
+            return Ok(Vec::new());
+        }
+        self.mixed
+            .split(',')
+            .map(|m| {
+                crate::study::parse_fig9_mesh(m.trim())
+                    .map_err(|e| anyhow::anyhow!("--mixed: {:?}: {e}", m.trim()))
+            })
+            .collect()
+    }
 }
 
 /// The full Fig. 9 sweep (the 8 default forces) on the default scene at
@@ -269,6 +290,13 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
     }
     if args.sweep_pairs > 0 {
         contact::print_sweep(&contact::sweep(args.sweep_pairs)?);
+    }
+    let mixed_meshes = args.mixed_meshes()?;
+    if !mixed_meshes.is_empty() {
+        mixed::print(&mixed::on_box(args.n)?);
+        for spec in mixed_meshes {
+            mixed::print(&mixed::on_pair(spec, &args.mesh_dir)?);
+        }
     }
     if !args.no_fig9 {
         let b = fig9_sweep(args.fig9_mesh, &args.mesh_dir)?;

@@ -44,6 +44,13 @@ pub struct BenchArgs {
     /// default scene (one by one, batched); 0 skips the comparison.
     #[arg(long, default_value_t = 2)]
     pub sweep_pairs: usize,
+    /// Pair-quarter meshes (the `--fig9-mesh` syntax, comma-separated) on
+    /// which a single-precision factor with double-precision refinement
+    /// and preconditioned CG is measured against the f64 factor (their
+    /// elasticity twins, both bodies held), after the box of side `--n`;
+    /// "none" skips the measurement.
+    #[arg(long, default_value = "none")]
+    pub mixed: String,
 }
 
 impl From<&BenchArgs> for BenchOptions {
@@ -58,11 +65,15 @@ impl From<&BenchArgs> for BenchOptions {
             factor_repeats: a.factor_repeats,
             contact_pairs: a.contact_pairs,
             sweep_pairs: a.sweep_pairs,
+            mixed: a.mixed.clone(),
         }
     }
 }
 
 /// Runs `latchfem bench`.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
-    bench::run(&BenchOptions::from(args))
+    let opts = BenchOptions::from(args);
+    // A bad mesh in --mixed is refused before any benchmark runs.
+    opts.mixed_meshes()?;
+    bench::run(&opts)
 }

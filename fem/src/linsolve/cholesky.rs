@@ -531,6 +531,105 @@ impl SparseCholesky {
     }
 }
 
+/// A single-precision copy of a factorisation (f32 values of L on the
+/// same symbolic structure): half the factor's memory, for solves whose
+/// accuracy is restored in double precision (iterative refinement, or
+/// conjugate gradients preconditioned by it).
+pub struct SingleFactor {
+    l_values: Vec<f32>,
+}
+
+impl SingleFactor {
+    /// Bytes of the stored factor values.
+    pub fn bytes(&self) -> usize {
+        4 * self.l_values.len()
+    }
+}
+
+impl SparseCholesky {
+    /// Factorises `values` (the analysed pattern's upper triangle, f64)
+    /// rounded to f32, with faer's numeric loop on the same symbolic
+    /// structure. Needs faer's structure ([`Numeric::Faer`]); the
+    /// tree-parallel loop has no f32 path ([`FactorError::Unsupported`]).
+    /// A pivot that is not positive in f32 (κ·2⁻²⁴ near 1) is
+    /// [`FactorError::NonPositivePivot`]. The memory is checked first.
+    pub fn factorize_single(
+        &self,
+        values: &[f64],
+    ) -> std::result::Result<SingleFactor, FactorError> {
+        assert_eq!(values.len(), self.pattern.row_idx.len());
+        let n = self.pattern.n;
+        let symbolic = match (&self.plan, &self.structure) {
+            (None, Structure::Faer(s)) => s,
+            _ => {
+                return Err(FactorError::Unsupported {
+                    what: "a single-precision factor of the tree-parallel loop",
+                })
+            }
+        };
+        let half = FactorStats {
+            stored_l: self.stats.stored_l.div_ceil(2),
+            nnz_a: self.stats.nnz_a.div_ceil(2),
+            ..self.stats
+        };
+        check_memory(&half)?;
+        let v32: Vec<f32> = values.iter().map(|&v| v as f32).collect();
+        let a = SparseColMatRef::new(
+            SymbolicSparseColMatRef::new_checked(
+                n,
+                n,
+                &self.pattern.col_ptr,
+                None,
+                &self.pattern.row_idx,
+            ),
+            &v32[..],
+        );
+        let mut l_values = vec![0.0f32; self.stats.stored_l];
+        let req = symbolic.factorize_numeric_llt_scratch::<f32>(self.par, Default::default());
+        let mut mem = MemBuffer::new(req);
+        let stack = MemStack::new(&mut mem);
+        symbolic
+            .factorize_numeric_llt(
+                &mut l_values,
+                a,
+                Side::Upper,
+                LltRegularization::default(),
+                self.par,
+                stack,
+                Default::default(),
+            )
+            .map_err(
+                |LltError::NonPositivePivot { index }| FactorError::NonPositivePivot {
+                    equation: self
+                        .perm_fwd()
+                        .and_then(|p| p.get(index).copied())
+                        .unwrap_or(index),
+                },
+            )?;
+        Ok(SingleFactor { l_values })
+    }
+
+    /// x ≈ A⁻¹ b with the single-precision factor, in place (`rhs` is f64,
+    /// rounded to f32 for the triangular solves and back).
+    pub fn solve_single(&self, f: &SingleFactor, rhs: &mut [f64]) {
+        let n = self.pattern.n;
+        assert_eq!(rhs.len(), n);
+        let Structure::Faer(symbolic) = &self.structure else {
+            unreachable!("a single factor needs faer's structure")
+        };
+        let mut x: Vec<f32> = rhs.iter().map(|&v| v as f32).collect();
+        let llt = LltRef::<'_, usize, f32>::new(symbolic, &f.l_values);
+        let req = symbolic.solve_in_place_scratch::<f32>(1, self.par);
+        let mut mem = MemBuffer::new(req);
+        let stack = MemStack::new(&mut mem);
+        let m = MatMut::from_column_major_slice_mut(&mut x[..], n, 1);
+        llt.solve_in_place_with_conj(Conj::No, m, self.par, stack);
+        for (r, v) in rhs.iter_mut().zip(x) {
+            *r = v as f64;
+        }
+    }
+}
+
 /// The supernodal layout of a structure; `None` for faer's simplicial one.
 fn layout(s: &Structure) -> Option<&dyn Layout> {
     match s {
@@ -584,6 +683,11 @@ pub enum FactorError {
         need_bytes: u64,
         /// Bytes available.
         available_bytes: u64,
+    },
+    /// The structure has no such factorisation.
+    Unsupported {
+        /// What was asked.
+        what: &'static str,
     },
 }
 

@@ -22,7 +22,8 @@ mod symbolic;
 mod tree;
 
 pub use cholesky::{
-    AnalysisOptions, AnalysisTimings, FactorError, FactorStats, Numeric, SparseCholesky, UpperCsc,
+    AnalysisOptions, AnalysisTimings, FactorError, FactorStats, Numeric, SingleFactor,
+    SparseCholesky, UpperCsc,
 };
 pub use dense::{gram, lower_solve, singular_rcond, DenseLu};
 pub use ordering::{metis_order, node_metis_perm, Ordering};
