@@ -35,12 +35,19 @@ pub struct MixedSolve {
     pub residuals: Vec<f64>,
     /// True when the residual reached the tolerance.
     pub converged: bool,
+    /// True when it did not, because the residual stalled (stopped halving
+    /// over the last steps): the f64 floor of b − A x, not a failure of the
+    /// preconditioner, when the steps before shrank it geometrically.
+    pub stalled: bool,
 }
 
 /// Solves A x = b (`sys`'s reduced values, factorised once in f32 as `f`)
-/// to the relative residual `tol` in at most `max_steps` corrections.
-/// A non-finite residual is an error; a stall (refinement whose residual
-/// stops halving) ends the iteration with `converged = false`.
+/// to the relative residual `tol` in at most `max_steps` corrections;
+/// `tol` ≤ 0 asks for the f64 floor, [`FLOOR_FACTOR`] · ε ‖|A||x₀| + |b|‖/‖b‖
+/// with x₀ the first solve (the round-off of b − A x in f64; Higham 2002,
+/// §12.1, the componentwise backward error). A non-finite residual is an
+/// error; a stall (a residual that stops halving) ends the iteration with
+/// `converged = false` and `stalled = true`.
 pub fn solve(
     sys: &ReducedSystem,
     f: &SingleFactor,
@@ -57,6 +64,7 @@ pub fn solve(
             x: vec![0.0; n],
             residuals: vec![0.0],
             converged: true,
+            stalled: false,
         });
     }
     let precond = |r: &[f64]| {
@@ -70,6 +78,14 @@ pub fn solve(
         b.iter().zip(&ax).map(|(b, a)| b - a).collect::<Vec<f64>>()
     };
     let mut x = precond(b);
+    let tol = if tol > 0.0 {
+        tol
+    } else {
+        let mut ax = vec![0.0; n];
+        sys.reduced_abs_matvec(&x, &mut ax);
+        ax.iter_mut().zip(b).for_each(|(a, b)| *a += b.abs());
+        FLOOR_FACTOR * f64::EPSILON * norm(&ax) / bn
+    };
     let mut r = residual(&x);
     let mut residuals = vec![norm(&r) / bn];
     let finite = |v: f64| {
@@ -92,7 +108,10 @@ pub fn solve(
             }
         }
         Correction::Pcg => {
-            // PCG on the correction: A e = r, from e = 0 (x is M⁻¹b).
+            // PCG on the correction: A e = r, from e = 0 (x is M⁻¹b). The
+            // stopping test uses the true residual b − A x (one matvec per
+            // step, cheap against a solve): the recurrence's residual keeps
+            // falling below the f64 floor, the true one stalls there.
             let mut z = precond(&r);
             let mut p = z.clone();
             let mut rz: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
@@ -103,26 +122,44 @@ pub fn solve(
                 let alpha = finite(rz / pap)?;
                 x.iter_mut().zip(&p).for_each(|(x, p)| *x += alpha * p);
                 r.iter_mut().zip(&ap).for_each(|(r, ap)| *r -= alpha * ap);
-                residuals.push(finite(norm(&r) / bn)?);
+                residuals.push(finite(norm(&residual(&x)) / bn)?);
+                if stalled(&residuals) {
+                    break;
+                }
                 z = precond(&r);
                 let rz_new: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
                 let beta = rz_new / rz;
                 rz = rz_new;
                 p.iter_mut().zip(&z).for_each(|(p, z)| *p = z + beta * *p);
             }
-            // The recurrence's residual drifts from the true one: report
-            // the true one.
-            let true_res = finite(norm(&residual(&x)) / bn)?;
-            *residuals.last_mut().expect("at least one") = true_res;
         }
     }
     let converged = residuals[residuals.len() - 1] <= tol;
+    let floor = !converged && stalled(&residuals);
     Ok(MixedSolve {
         x,
         residuals,
         converged,
+        stalled: floor,
     })
 }
+
+/// True when the last [`STALL_STEPS`] steps did not halve the residual:
+/// the f64 floor of b − A x, where more steps cannot help.
+fn stalled(residuals: &[f64]) -> bool {
+    let k = residuals.len();
+    k > STALL_STEPS && residuals[k - 1] > 0.5 * residuals[k - 1 - STALL_STEPS]
+}
+
+/// The f64 floor's multiple that a solve to the floor aims at: the
+/// round-off of a sum of m terms grows like √m to m times ε (the rows
+/// of TET10 stiffness matrices hold about 80 entries); 8 reached the
+/// patch tests' 10 κ ε on their meshes.
+pub const FLOOR_FACTOR: f64 = 8.0;
+
+/// Steps over which a residual that does not halve has stalled (CG's
+/// residual norm is not monotone, so one step is not enough).
+const STALL_STEPS: usize = 3;
 
 #[cfg(test)]
 mod tests {
@@ -206,6 +243,50 @@ mod tests {
         )
         .unwrap();
         assert!(zero.x.iter().all(|&v| v == 0.0));
+    }
+
+    /// Goal: a model factorised in [`Precision::Mixed`] (what
+    /// `solve_static` falls back to when the f64 factor does not fit)
+    /// keeps the f32 factor and gives the f64 factor's answer.
+    /// System: the clamped TET10 beam of 40 elements on a 1×1 section, of
+    /// length 4 and 40 (κ ~ L⁴ in bending: the f64 floor rises from 7e-12
+    /// to 2e-9).
+    /// Tolerance: residual within 2× the f64 factor's (both at the f64
+    /// floor, summed in another order; measured 0.74× and 1.11×), or below
+    /// 1e-10; u within 1e-9 relative of the f64 solution.
+    #[test]
+    fn mixed_model_gives_the_double_answer() {
+        use crate::system::Precision;
+        for len in [4.0, 40.0] {
+            let mesh = box_mesh([40, 1, 1], [len, 1.0, 1.0], CellKind::Tet10);
+            let mat = Material::isotropic(169e9, 0.22).unwrap();
+            let mut cons = Constraints::new(3 * mesh.n_nodes());
+            cons.fix_nodes(&mesh.surface_nodes("xmin").unwrap(), [true; 3], [0.0; 3]);
+            let mut f = vec![0.0; 3 * mesh.n_nodes()];
+            crate::surface::add_total_force(&mesh, "xmax", [0.0, -1.0, 0.3], &mut f).unwrap();
+            let double = ModelSetup::default();
+            let mixed = ModelSetup {
+                precision: Precision::Mixed,
+                ..Default::default()
+            };
+            let m64 = StaticModel::new(&mesh, &mat, cons.clone(), &double, |_, _| {}).unwrap();
+            let m32 = StaticModel::new(&mesh, &mat, cons, &mixed, |_, _| {}).unwrap();
+            assert_eq!(m32.sys.precision(), Precision::Mixed);
+            let (r64, r32) = (m64.solve(&f).unwrap(), m32.solve(&f).unwrap());
+            println!(
+                "L = {len}: residual {:e} (f64 factor: {:e})",
+                r32.residual, r64.residual
+            );
+            assert!(r32.residual <= (2.0 * r64.residual).max(1e-10), "L = {len}");
+            let scale = r64.u.iter().map(|v| v.abs()).fold(0.0, f64::max);
+            let diff = r32
+                .u
+                .iter()
+                .zip(&r64.u)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(diff <= 1e-9 * scale, "L = {len}: {diff:e} of {scale:e}");
+        }
     }
 
     /// Goal: the tree-parallel loop, which has no f32 path, is refused

@@ -9,11 +9,11 @@ use std::time::Instant;
 use crate::assembly::{Assembler, BlockMatrix};
 use crate::bc::{check_rigid_modes, Constraints, Support};
 use crate::element::check_cells;
-use crate::error::Result;
+use crate::error::{FemError, Result};
 use crate::linsolve::{AnalysisOptions, FactorStats, Ordering};
 use crate::material::Material;
 use crate::mesh::Mesh;
-use crate::system::{ReducedSystem, Solution};
+use crate::system::{Precision, ReducedSystem, Solution};
 
 /// Wall-clock times of the phases of a solve, s.
 #[derive(Copy, Clone, Debug, Default, PartialEq)]
@@ -39,6 +39,8 @@ pub struct ModelSetup {
     /// Supports besides the Dirichlet conditions for the rigid-mode check
     /// (e.g. the rows where bodies touch).
     pub supports: Vec<Support>,
+    /// Precision of the factorisation.
+    pub precision: Precision,
 }
 
 /// The stiffness of a mesh under its Dirichlet conditions, factorised.
@@ -91,7 +93,7 @@ impl StaticModel {
         let t2 = Instant::now();
         let mut values = sys.reduced_values(&k);
         modify(&sys, &mut values);
-        sys.factorize(values)?;
+        sys.factorize_in(values, setup.precision)?;
         t.factorisation = t2.elapsed().as_secs_f64();
         Ok(StaticModel {
             asm,
@@ -137,6 +139,10 @@ pub struct StaticSolution {
     pub stats: FactorStats,
     /// Phase timings.
     pub timings: Timings,
+    /// Precision of the factor that solved it.
+    pub precision: Precision,
+    /// Refinement steps of the solve.
+    pub refinements: usize,
 }
 
 /// Solves K u = f under `constraints` (prescribed values, m), f in N.
@@ -150,11 +156,20 @@ pub fn solve_static(
     f: &[f64],
     ordering: Ordering,
 ) -> Result<StaticSolution> {
-    let setup = ModelSetup {
+    let mut setup = ModelSetup {
         analysis: ordering.into(),
         ..Default::default()
     };
-    let model = StaticModel::new(mesh, material, constraints.clone(), &setup, |_, _| {})?;
+    let model = match StaticModel::new(mesh, material, constraints.clone(), &setup, |_, _| {}) {
+        // The f64 factor does not fit: the f32 one takes half the memory,
+        // its solves refined in f64 (`crate::mixed`); if that does not fit
+        // either, its own FactorTooLarge names the memory it needs.
+        Err(FemError::FactorTooLarge { .. }) => {
+            setup.precision = Precision::Mixed;
+            StaticModel::new(mesh, material, constraints.clone(), &setup, |_, _| {})?
+        }
+        r => r?,
+    };
     let t3 = Instant::now();
     let sol = model.solve(f)?;
     let mut timings = model.timings;
@@ -166,5 +181,7 @@ pub fn solve_static(
         residual: sol.residual,
         stats: model.sys.stats(),
         timings,
+        precision: model.sys.precision(),
+        refinements: sol.refinements,
     })
 }

@@ -22,8 +22,31 @@ pub const FIXED: usize = usize::MAX;
 const REFINE_ABOVE: f64 = 1e-10;
 /// Refinement steps per column at most (each costs one solve).
 const MAX_REFINEMENTS: usize = 3;
+/// Steps of an f32-factor solve at most: each gains 3-4 digits on the
+/// meshes of `latchfem bench --mixed` (6e-4, 1e-7, 3e-11, 1e-12), about
+/// one on a slender 157k-DOF cantilever; 20 bounds the cost at 20 solves
+/// of the f32 factor (about 8 of the f64 one) before the f64 fallback.
+const MIXED_STEPS: usize = 20;
 /// Relative residual a solve must reach, or it fails.
 pub const RESIDUAL_TOL: f64 = 1e-8;
+
+/// The precision of the factorisation of a [`ReducedSystem`].
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// An f64 factor (the default; the contact solver needs it).
+    #[default]
+    Double,
+    /// An f32 factor (half the memory; `latchfem bench --mixed` measured
+    /// 0.55x the factorisation time of the f64 one on 200-290k TET10
+    /// DOFs), each solve corrected in f64 by conjugate gradients
+    /// preconditioned by it ([`crate::mixed`]) to the estimated f64 floor.
+    /// When the f32 factorisation fails (a pivot lost: κ·2⁻²⁴ near 1) the
+    /// f64 factor is made at once. `problem::solve_static` uses it when the
+    /// f64 factor does not fit in memory. Not the default: the floor is
+    /// estimated from |A||x|, which can lie above what the f64 factor
+    /// reaches (measured 6.7e-9 against 2.8e-10 on a beam at ν = 0.499).
+    Mixed,
+}
 
 /// The reduced (free-DOF) system on a fixed block pattern.
 pub struct ReducedSystem {
@@ -37,6 +60,9 @@ pub struct ReducedSystem {
     solver: SparseCholesky,
     /// Values of the reduced upper triangle last factorised.
     values: Vec<f64>,
+    /// The f32 factor, when [`Precision::Mixed`] made one (the f64 factor
+    /// is then not made).
+    single: Option<SingleFactor>,
     /// File tags of the nodes, for messages.
     node_tags: Vec<u64>,
 }
@@ -123,6 +149,7 @@ impl ReducedSystem {
             src,
             solver,
             values: Vec::new(),
+            single: None,
             node_tags: node_tags.to_vec(),
         })
     }
@@ -188,6 +215,41 @@ impl ReducedSystem {
         }
     }
 
+    /// Factorises `values` in `precision` ([`Precision::Mixed`]: in f32,
+    /// or in f64 when a pivot is lost in f32). Returns the precision of
+    /// the factor made.
+    pub fn factorize_in(&mut self, values: Vec<f64>, precision: Precision) -> Result<Precision> {
+        self.single = None;
+        if precision == Precision::Double {
+            return self.factorize(values).map(|()| Precision::Double);
+        }
+        if values.iter().any(|v| !v.is_finite()) {
+            return Err(FemError::NonFinite {
+                phase: "factorisation input",
+            });
+        }
+        match self.solver.factorize_single(&values) {
+            Ok(f) => {
+                self.single = Some(f);
+                self.values = values;
+                Ok(Precision::Mixed)
+            }
+            Err(FactorError::NonPositivePivot { .. } | FactorError::Unsupported { .. }) => {
+                self.factorize(values).map(|()| Precision::Double)
+            }
+            Err(e) => Err(self.factor_error(e)),
+        }
+    }
+
+    /// The precision of the factor in use.
+    pub fn precision(&self) -> Precision {
+        if self.single.is_some() {
+            Precision::Mixed
+        } else {
+            Precision::Double
+        }
+    }
+
     /// A single-precision factorisation of the values last factorised
     /// (the f64 factor stays): see [`crate::mixed`].
     pub fn factorize_single(&self) -> Result<SingleFactor> {
@@ -222,6 +284,23 @@ impl ReducedSystem {
                 value: what.into(),
                 expected: "faer's numeric loop (Numeric::Faer)".into(),
             },
+        }
+    }
+
+    /// y = |A_ff| |x| (entrywise absolute values): the scale of the
+    /// round-off of A_ff x.
+    pub fn reduced_abs_matvec(&self, x: &[f64], y: &mut [f64]) {
+        let pat = self.solver.pattern();
+        y.fill(0.0);
+        for j in 0..pat.n {
+            for p in pat.col_ptr[j]..pat.col_ptr[j + 1] {
+                let i = pat.row_idx[p];
+                let v = self.values[p].abs();
+                y[i] += v * x[j].abs();
+                if i != j {
+                    y[j] += v * x[i].abs();
+                }
+            }
         }
     }
 
@@ -286,6 +365,9 @@ impl ReducedSystem {
     /// residual and the refinement steps taken.
     pub fn solve_reduced(&self, b: &mut [f64], ncols: usize) -> Result<(f64, usize)> {
         let n = self.n_free();
+        if let Some(f) = &self.single {
+            return self.solve_reduced_mixed(f, b, ncols);
+        }
         let rhs = b.to_vec();
         self.solver.solve_in_place(b, ncols);
         let mut ax = vec![0.0; n * ncols];
@@ -339,6 +421,50 @@ impl ReducedSystem {
                 residual: worst,
                 tolerance: RESIDUAL_TOL,
             });
+        }
+        Ok((worst, steps))
+    }
+
+    /// [`solve_reduced`](Self::solve_reduced) with the f32 factor: each
+    /// column by conjugate gradients preconditioned by it, in f64 (which
+    /// converges where refinement is slow: on a 157k-DOF cantilever
+    /// refinement gained only a factor 4.6 per step), until the residual
+    /// is at the f64 floor ([`crate::mixed::solve`] with tolerance 0), so
+    /// that the answer is as accurate as the f64 factor's. The
+    /// column is accepted when its residual is at most [`REFINE_ABOVE`]
+    /// (what the f64 path accepts unrefined), or at the estimated f64
+    /// floor and below [`RESIDUAL_TOL`]; else [`FemError::Residual`].
+    fn solve_reduced_mixed(
+        &self,
+        f: &SingleFactor,
+        b: &mut [f64],
+        ncols: usize,
+    ) -> Result<(f64, usize)> {
+        let n = self.n_free();
+        let (mut worst, mut steps) = (0.0f64, 0);
+        for col in b.chunks_mut(n).take(ncols) {
+            let s = crate::mixed::solve(
+                self,
+                f,
+                col,
+                crate::mixed::Correction::Pcg,
+                0.0,
+                MIXED_STEPS,
+            )?;
+            let res = *s.residuals.last().expect("one residual at least");
+            // Converged: at the f64 floor estimated from |A||x| (a stall
+            // above it is the preconditioner's limit, not the floor:
+            // measured 6.7e-9 against the f64 factor's 2.8e-10 at ν = 0.499).
+            let accepted = res <= REFINE_ABOVE || (s.converged && res <= RESIDUAL_TOL);
+            if !accepted {
+                return Err(FemError::Residual {
+                    residual: res,
+                    tolerance: REFINE_ABOVE,
+                });
+            }
+            col.copy_from_slice(&s.x);
+            worst = worst.max(res);
+            steps += s.residuals.len() - 1;
         }
         Ok((worst, steps))
     }

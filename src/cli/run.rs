@@ -49,8 +49,8 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         );
     }
     println!(
-        "  residual {:.1e}; times: assembly {:.3} s, analysis {:.3} s, factorisation {:.3} s, solve {:.3} s",
-        res.residual, res.timings_s["assembly"], res.timings_s["analysis"], res.timings_s["factorisation"], res.timings_s["solve"]
+        "  residual {:.1e}; times: assembly {:.3} s, analysis {:.3} s, factorisation ({}) {:.3} s, solve {:.3} s",
+        res.residual, res.timings_s["assembly"], res.timings_s["analysis"], res.factor_precision, res.timings_s["factorisation"], res.timings_s["solve"]
     );
     if let Some(c) = &res.contact {
         let opt = |v: Option<f64>, unit: &str| match v {

@@ -122,11 +122,19 @@ pub struct RunResult {
     pub residual: f64,
     /// Nonzeros of the Cholesky factor.
     pub factor_nnz: usize,
+    /// Precision of the factor that solved it: "f64", or "f32" (its
+    /// solves refined in f64 to the f64 residual floor; elasticity only).
+    #[serde(default = "default_precision")]
+    pub factor_precision: String,
     /// Phase timings, s.
     pub timings_s: BTreeMap<String, f64>,
     /// Contact results, for contact scenes.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub contact: Option<ContactResult>,
+}
+
+fn default_precision() -> String {
+    "f64".into()
 }
 
 /// The deflection of `output.deflection` for displacement `u` (m).

@@ -18,6 +18,8 @@ struct Solved {
     free_dofs: usize,
     residual: f64,
     factor_nnz: usize,
+    /// "f64" or "f32".
+    factor_precision: &'static str,
     /// Phase timings, s.
     timings: BTreeMap<String, f64>,
     contact: Option<ContactResult>,
@@ -43,6 +45,10 @@ fn solve(ls: &LoadedScene, cons: &fem::bc::Constraints) -> Result<Solved, fem::F
             free_dofs: sol.free_dofs,
             residual: sol.residual,
             factor_nnz: sol.stats.nnz_l,
+            factor_precision: match sol.precision {
+                fem::system::Precision::Double => "f64",
+                fem::system::Precision::Mixed => "f32",
+            },
             timings: timings(t.assembly, t.analysis, t.factorisation, t.solve),
             contact: None,
         })
@@ -59,6 +65,7 @@ fn solve(ls: &LoadedScene, cons: &fem::bc::Constraints) -> Result<Solved, fem::F
             free_dofs: model.solver.n_free(),
             residual: r.report.residual,
             factor_nnz: model.solver.stats().nnz_l,
+            factor_precision: "f64",
             timings: phases,
             contact: Some(r.summary),
         })
@@ -114,6 +121,7 @@ pub fn run(ls: &LoadedScene) -> Result<(RunResult, Vec<f64>), fem::FemError> {
         support_reaction,
         residual: s.residual,
         factor_nnz: s.factor_nnz,
+        factor_precision: s.factor_precision.into(),
         timings_s: s.timings,
         contact: s.contact,
     };

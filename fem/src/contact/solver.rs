@@ -292,6 +292,8 @@ impl ContactSolver {
             },
             couplings,
             supports: c0_supports(mesh, &ops, &c0),
+            // The condensed system and its recovery need the f64 factor.
+            precision: crate::system::Precision::Double,
         };
         let mut built = None;
         let model = StaticModel::new(mesh, material, constraints, &setup, |sys, values| {
