@@ -783,3 +783,97 @@ fn timing_table() {
         std::fs::write(p, &table).unwrap();
     }
 }
+
+/// One exact contact load of the default scene (pair-quarter TET10,
+/// 212,625 free DOFs) against CalculiX 2.20 on the same mesh, both on 2
+/// threads (issue 16, target 4; docs/crosscheck.md §4). ccx runs the
+/// penalty slopes `LATCHFEM_CCX_FACTORS` × E/h (default 10 and 100) as
+/// processes; latchfem runs `scene::run` in this process, timed before and
+/// after them. Prints each slope's wall time, its deflection at the
+/// scene's 5 mN and the difference to latchfem's exact one (the penalty
+/// error, which shrinks like 1/K), and the ratios. `LATCHFEM_CCX_REUSE`
+/// (a directory) reuses `k<F>.json` results of an earlier run there.
+///
+///     cargo test --release -p latchfem --test crosscheck ccx_contact_at_size -- --ignored --nocapture
+#[test]
+#[ignore]
+fn ccx_contact_at_size() {
+    let scene = repo().join("scenes/pair_quarter.toml");
+    let ls = latchfem::scene::load(&scene).expect("scene");
+    let run_lf = || {
+        let t = std::time::Instant::now();
+        let (r, _) = latchfem::scene::run(&ls).expect("latchfem");
+        (
+            r.deflection_m.expect("a deflection"),
+            t.elapsed().as_secs_f64(),
+        )
+    };
+    let (d_lf, t_before) = run_lf();
+    let factors: Vec<f64> = std::env::var("LATCHFEM_CCX_FACTORS")
+        .unwrap_or_else(|_| "10,100".into())
+        .split(',')
+        .map(|x| x.trim().parse().expect("a factor"))
+        .collect();
+    let reuse = std::env::var_os("LATCHFEM_CCX_REUSE").map(PathBuf::from);
+    let dir = tempfile::tempdir().unwrap();
+    let (_, base) =
+        latchfem::export_ccx::deck(&ls, &latchfem::export_ccx::Options::default()).expect("export");
+    let k1 = base.penalty_slope_pa_per_m.expect("a contact scene");
+    let mut rows = Vec::new();
+    for fac in factors {
+        let opts = latchfem::export_ccx::Options {
+            penalty_slope_pa_per_m: Some(fac * k1),
+            ..Default::default()
+        };
+        let (text, info) = latchfem::export_ccx::deck(&ls, &opts).expect("export");
+        let json = match &reuse {
+            Some(d) => d.join(format!("k{fac}.json")),
+            None => {
+                let deck = dir.path().join(format!("k{fac}.inp"));
+                std::fs::write(&deck, text).unwrap();
+                let out = dir.path().join(format!("k{fac}.json"));
+                let o = Command::new("python3")
+                    .arg(repo().join("scripts/ccx/ccx.py"))
+                    .arg(&deck)
+                    .args(["--threads", "2", "--out"])
+                    .arg(&out)
+                    .output()
+                    .expect("cannot start python3");
+                assert!(
+                    o.status.success(),
+                    "ccx failed: {}",
+                    String::from_utf8_lossy(&o.stderr)
+                );
+                out
+            }
+        };
+        let cx: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let mut u = array(&cx, "displacement");
+        for &n in &info.shifted_nodes {
+            for c in 0..3 {
+                u[3 * n + c] += info.shift_m[c];
+            }
+        }
+        let d = latchfem::scene::deflection(&ls, &u)
+            .unwrap()
+            .expect("a deflection");
+        rows.push((fac, cx["wall_s"].as_f64().unwrap(), d));
+    }
+    let (d_lf2, t_after) = run_lf();
+    assert!(
+        (d_lf - d_lf2).abs() <= 1e-12 * d_lf,
+        "latchfem is deterministic"
+    );
+    let t_lf = t_before.min(t_after);
+    eprintln!(
+        "latchfem exact: {:.6e} m, {t_before:.2} s before and {t_after:.2} s after ccx",
+        d_lf
+    );
+    for (fac, t, d) in &rows {
+        eprintln!(
+            "ccx K = {fac} E/h: {t:.1} s, deflection {d:.6e} m ({:+.3} % from latchfem): {:.0}x latchfem's time",
+            100.0 * (d - d_lf) / d_lf,
+            t / t_lf
+        );
+    }
+}

@@ -12,9 +12,20 @@
 //! the double-precision residual floor when they converge.
 
 use crate::error::{FemError, Result};
-use crate::linsolve::SingleFactor;
-use crate::system::ReducedSystem;
 use crate::vec3::norm_slice as norm;
+
+/// What a mixed-precision solve needs of a system (the reduced system with
+/// its f32 factor implements it: `system::ReducedSystem::single_operator`).
+pub trait Operator {
+    /// Dimension.
+    fn n(&self) -> usize;
+    /// y = A x, in f64.
+    fn apply(&self, x: &[f64], y: &mut [f64]);
+    /// y = |A| |x| entrywise, the scale of the round-off of A x.
+    fn apply_abs(&self, x: &[f64], y: &mut [f64]);
+    /// x ← M⁻¹ x with the single-precision factor M ≈ A.
+    fn precondition(&self, x: &mut [f64]);
+}
 
 /// How the single-precision factor's solves are corrected.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
@@ -49,14 +60,13 @@ pub struct MixedSolve {
 /// error; a stall (a residual that stops halving) ends the iteration with
 /// `converged = false` and `stalled = true`.
 pub fn solve(
-    sys: &ReducedSystem,
-    f: &SingleFactor,
+    sys: &dyn Operator,
     b: &[f64],
     how: Correction,
     tol: f64,
     max_steps: usize,
 ) -> Result<MixedSolve> {
-    let n = sys.n_free();
+    let n = sys.n();
     assert_eq!(b.len(), n);
     let bn = norm(b);
     if bn == 0.0 {
@@ -69,12 +79,12 @@ pub fn solve(
     }
     let precond = |r: &[f64]| {
         let mut z = r.to_vec();
-        sys.solver().solve_single(f, &mut z);
+        sys.precondition(&mut z);
         z
     };
     let residual = |x: &[f64]| {
         let mut ax = vec![0.0; n];
-        sys.reduced_matvec(x, &mut ax);
+        sys.apply(x, &mut ax);
         b.iter().zip(&ax).map(|(b, a)| b - a).collect::<Vec<f64>>()
     };
     let mut x = precond(b);
@@ -82,7 +92,7 @@ pub fn solve(
         tol
     } else {
         let mut ax = vec![0.0; n];
-        sys.reduced_abs_matvec(&x, &mut ax);
+        sys.apply_abs(&x, &mut ax);
         ax.iter_mut().zip(b).for_each(|(a, b)| *a += b.abs());
         FLOOR_FACTOR * f64::EPSILON * norm(&ax) / bn
     };
@@ -117,7 +127,7 @@ pub fn solve(
             let mut rz: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
             let mut ap = vec![0.0; n];
             while residuals[residuals.len() - 1] > tol && residuals.len() <= max_steps {
-                sys.reduced_matvec(&p, &mut ap);
+                sys.apply(&p, &mut ap);
                 let pap: f64 = p.iter().zip(&ap).map(|(a, b)| a * b).sum();
                 let alpha = finite(rz / pap)?;
                 x.iter_mut().zip(&p).for_each(|(x, p)| *x += alpha * p);
@@ -215,7 +225,7 @@ mod tests {
         let f = model.sys.factorize_single().unwrap();
         assert_eq!(2 * f.bytes(), 8 * model.sys.stats().stored_l);
         for how in [Correction::Refinement, Correction::Pcg] {
-            let s = solve(&model.sys, &f, &b, how, 10.0 * r64, 20).unwrap();
+            let s = solve(&model.sys.single_operator(&f), &b, how, 10.0 * r64, 20).unwrap();
             println!("{how:?}: residuals {:?}", s.residuals);
             assert!(s.converged, "{how:?}: {:?}", s.residuals);
             assert!(

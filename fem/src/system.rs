@@ -48,6 +48,27 @@ pub enum Precision {
     Mixed,
 }
 
+/// A reduced system and an f32 factor of it ([`ReducedSystem::single_operator`]).
+pub struct SingleOperator<'a> {
+    sys: &'a ReducedSystem,
+    f: &'a SingleFactor,
+}
+
+impl crate::mixed::Operator for SingleOperator<'_> {
+    fn n(&self) -> usize {
+        self.sys.n_free()
+    }
+    fn apply(&self, x: &[f64], y: &mut [f64]) {
+        self.sys.reduced_matvec(x, y)
+    }
+    fn apply_abs(&self, x: &[f64], y: &mut [f64]) {
+        self.sys.reduced_abs_matvec(x, y)
+    }
+    fn precondition(&self, x: &mut [f64]) {
+        self.sys.solver.solve_single(self.f, x)
+    }
+}
+
 /// The reduced (free-DOF) system on a fixed block pattern.
 pub struct ReducedSystem {
     /// Free index of every DOF, or [`FIXED`].
@@ -287,6 +308,12 @@ impl ReducedSystem {
         }
     }
 
+    /// The reduced matrix with the f32 factor `f` as preconditioner, for
+    /// [`crate::mixed::solve`].
+    pub fn single_operator<'a>(&'a self, f: &'a SingleFactor) -> SingleOperator<'a> {
+        SingleOperator { sys: self, f }
+    }
+
     /// y = |A_ff| |x| (entrywise absolute values): the scale of the
     /// round-off of A_ff x.
     pub fn reduced_abs_matvec(&self, x: &[f64], y: &mut [f64]) {
@@ -444,8 +471,7 @@ impl ReducedSystem {
         let (mut worst, mut steps) = (0.0f64, 0);
         for col in b.chunks_mut(n).take(ncols) {
             let s = crate::mixed::solve(
-                self,
-                f,
+                &self.single_operator(f),
                 col,
                 crate::mixed::Correction::Pcg,
                 0.0,

@@ -35,8 +35,15 @@ import lfmesh  # noqa: E402
 import lfscene  # noqa: E402
 
 
-def cholesky_solver():
-    """CHOLMOD through scikit-sparse if present, else SuperLU."""
+def cholesky_solver(name="auto"):
+    """CHOLMOD through scikit-sparse if present, else SuperLU; or Intel
+    MKL's PARDISO through pypardiso when ``name`` is "pardiso" (installed by
+    scripts/skfem/setup-pardiso.sh, for the timing run of
+    docs/crosscheck.md §4)."""
+    if name == "pardiso":
+        import pypardiso
+
+        return (lambda a, b: pypardiso.spsolve(a.tocsr(), b)), "pardiso"
     try:
         from sksparse.cholmod import cholesky
 
@@ -129,7 +136,7 @@ def mean_displacement(lm, basis, group, u):
     return out
 
 
-def solve(scene, quadrature="latchfem"):
+def solve(scene, quadrature="latchfem", solver="auto"):
     t = {}
     t0 = time.perf_counter()
     lm = lfmesh.read(scene["mesh_path"])
@@ -143,7 +150,7 @@ def solve(scene, quadrature="latchfem"):
     fixed, x = dirichlet(lm, basis, scene)
     t["assembly"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    linsolve, solver_name = cholesky_solver()
+    linsolve, solver_name = cholesky_solver(solver)
     u = skfem.solve(*skfem.condense(k, f, x=x, D=fixed), solver=linsolve)
     t["solve"] = time.perf_counter() - t0
     r = k @ u - f
@@ -193,9 +200,11 @@ def main():
     ap.add_argument("--quadrature", choices=["latchfem", "skfem", "deg2"], default="latchfem",
                     help="latchfem's rules (identical system), scikit-fem's own "
                          "degree-5 rule, or the 4-point rule everywhere (as CalculiX's C3D10)")
+    ap.add_argument("--solver", choices=["auto", "pardiso"], default="auto",
+                    help="CHOLMOD (else SuperLU), or MKL PARDISO through pypardiso")
     a = ap.parse_args()
     t0 = time.perf_counter()
-    res = solve(lfscene.load(a.scene), a.quadrature)
+    res = solve(lfscene.load(a.scene), a.quadrature, a.solver)
     res["timings_s"]["total"] = time.perf_counter() - t0
     res["timings_s"]["cpu"] = time.process_time()
     write_json(a.out, res)

@@ -84,7 +84,7 @@ fn measure(label: String, model: &StaticModel, b: &[f64]) -> anyhow::Result<Mixe
     let tol = (10.0 * r64).max(1e-14);
     for how in [Correction::Refinement, Correction::Pcg] {
         let t = Instant::now();
-        let s = mixed::solve(&model.sys, &f, b, how, tol, 50)?;
+        let s = mixed::solve(&model.sys.single_operator(&f), b, how, tol, 50)?;
         let time_s = t.elapsed().as_secs_f64();
         let diff =
             s.x.iter()
