@@ -244,8 +244,7 @@ mod tests {
             assert!(diff < 1e-9 * scale, "{how:?}: {diff:e} of {scale:e}");
         }
         let zero = solve(
-            &model.sys,
-            &f,
+            &model.sys.single_operator(&f),
             &vec![0.0; b.len()],
             Correction::Pcg,
             1e-12,
