@@ -847,7 +847,16 @@ fn ccx_contact_at_size() {
                 out
             }
         };
-        let cx: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let mut cx: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        // Array files are named relative to where ccx.py ran: its folder.
+        let base = json.parent().expect("a folder").to_path_buf();
+        if let Some(files) = cx["array_files"].as_object_mut() {
+            for v in files.values_mut() {
+                if let Some(p) = v.as_str().filter(|p| Path::new(p).is_relative()) {
+                    *v = Value::String(base.join(p).display().to_string());
+                }
+            }
+        }
         let mut u = array(&cx, "displacement");
         for &n in &info.shifted_nodes {
             for c in 0..3 {
