@@ -89,6 +89,8 @@ pub struct Fig9Bench {
     pub analysis_s: f64,
     /// Numeric factorisation.
     pub factorisation_s: f64,
+    /// The condensed contact system on the candidate rows, s.
+    pub condensed_s: f64,
     /// Contact sweep over the 8 forces (iterations, columns, recoveries).
     pub sweep_s: f64,
     /// Linear solves of the sweep.
@@ -136,6 +138,7 @@ pub fn fig9_sweep(
         assembly_s: model.timings.assembly,
         analysis_s: model.timings.analysis,
         factorisation_s: model.timings.factorisation,
+        condensed_s: model.timings.condensed,
         sweep_s: t.elapsed().as_secs_f64(),
         solves,
         flops: st.flops,
@@ -300,8 +303,13 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
     }
     if !args.no_fig9 {
         let b = fig9_sweep(args.fig9_mesh, &args.mesh_dir)?;
-        let total =
-            b.meshing_s + b.read_s + b.assembly_s + b.analysis_s + b.factorisation_s + b.sweep_s;
+        let total = b.meshing_s
+            + b.read_s
+            + b.assembly_s
+            + b.analysis_s
+            + b.factorisation_s
+            + b.condensed_s
+            + b.sweep_s;
         let gf = b.flops / b.factorisation_s / 1e9;
         println!(
             "Fig. 9 sweep (8 forces, pair-quarter TET10 {}, {} free DOFs, nnz(L) {:.1}M): total {:.1} s",
@@ -316,6 +324,7 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
             ("assembly", b.assembly_s),
             ("analysis", b.analysis_s),
             ("factorisation", b.factorisation_s),
+            ("condensed system", b.condensed_s),
             ("contact sweep", b.sweep_s),
         ] {
             println!("  {name:<16} {t:>8.2} s  {:>5.1}%", 100.0 * t / total);
