@@ -119,8 +119,9 @@ KNOWN_MD = [
 # Keys whose values changed by design, with the change that explains it.
 DESIGN = {
     "solves": "issue 16: a contact load needs no column solves (the condensed "
-              "system comes from the factor's trailing block)",
-    "factor_nnz": "issue 16: the contact DOFs are ordered last; the METIS order is postordered (other supernodes)",
+              "system comes from one pruned forward solve; before, the trailing block)",
+    "factor_nnz": "issue 16: the METIS order is postordered (other supernodes); contact keeps the plain ordering (forward-solve condensation)",
+    "factor_precision": "new output (issue 16: f32 factor where f64 does not fit)",
     "candidate_rows": "new output (issue 16)",
     "trailing_dofs": "new output (issue 16)",
     "full_solve_columns": "new output (issue 16)",
