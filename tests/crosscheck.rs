@@ -848,12 +848,16 @@ fn ccx_contact_at_size() {
             }
         };
         let mut cx: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-        // Array files are named relative to where ccx.py ran: its folder.
+        // Array files sit beside the JSON (`{--out}.{name}.f64`), named
+        // relative to wherever ccx.py ran: take their file names.
         let base = json.parent().expect("a folder").to_path_buf();
         if let Some(files) = cx["array_files"].as_object_mut() {
             for v in files.values_mut() {
-                if let Some(p) = v.as_str().filter(|p| Path::new(p).is_relative()) {
-                    *v = Value::String(base.join(p).display().to_string());
+                let name = v
+                    .as_str()
+                    .and_then(|p| Path::new(p).file_name().map(|f| f.to_owned()));
+                if let Some(f) = name {
+                    *v = Value::String(base.join(f).display().to_string());
                 }
             }
         }

@@ -46,9 +46,11 @@ pub struct MixedSolve {
     pub residuals: Vec<f64>,
     /// True when the residual reached the tolerance.
     pub converged: bool,
-    /// True when it did not, because the residual stalled (stopped halving
-    /// over the last steps): the f64 floor of b − A x, not a failure of the
-    /// preconditioner, when the steps before shrank it geometrically.
+    /// True when it did not, because the residual stalled (stopped halving:
+    /// over one step for refinement, over the last [`STALL_STEPS`] for
+    /// PCG). That is the f64 floor of b − A x when the steps before shrank
+    /// it geometrically; it can also be the limit of a poor f32
+    /// preconditioner (the residual is then above the f64 factor's).
     pub stalled: bool,
 }
 
@@ -98,6 +100,7 @@ pub fn solve(
     };
     let mut r = residual(&x);
     let mut residuals = vec![norm(&r) / bn];
+    let mut refine_stalled = false;
     let finite = |v: f64| {
         v.is_finite().then_some(v).ok_or(FemError::NonFinite {
             phase: "mixed-precision solve",
@@ -107,14 +110,23 @@ pub fn solve(
         Correction::Refinement => {
             while residuals[residuals.len() - 1] > tol && residuals.len() <= max_steps {
                 let d = precond(&r);
+                let x_prev = x.clone();
                 x.iter_mut().zip(&d).for_each(|(x, d)| *x += d);
-                r = residual(&x);
-                let res = finite(norm(&r) / bn)?;
+                let r_new = residual(&x);
+                let res = finite(norm(&r_new) / bn)?;
                 let prev = residuals[residuals.len() - 1];
                 residuals.push(res);
                 if res > 0.5 * prev {
+                    // Refinement's stall: one step that does not halve.
+                    // Keep the better iterate (and report its residual).
+                    if res > prev {
+                        x = x_prev;
+                        residuals.pop();
+                    }
+                    refine_stalled = true;
                     break;
                 }
+                r = r_new;
             }
         }
         Correction::Pcg => {
@@ -145,7 +157,7 @@ pub fn solve(
         }
     }
     let converged = residuals[residuals.len() - 1] <= tol;
-    let floor = !converged && stalled(&residuals);
+    let floor = !converged && (refine_stalled || stalled(&residuals));
     Ok(MixedSolve {
         x,
         residuals,
@@ -281,6 +293,14 @@ mod tests {
             let m64 = StaticModel::new(&mesh, &mat, cons.clone(), &double, |_, _| {}).unwrap();
             let m32 = StaticModel::new(&mesh, &mat, cons, &mixed, |_, _| {}).unwrap();
             assert_eq!(m32.sys.precision(), Precision::Mixed);
+            // A later f64 factorisation replaces the f32 factor.
+            let mut again =
+                StaticModel::new(&mesh, &mat, m32.constraints.clone(), &mixed, |_, _| {}).unwrap();
+            again
+                .sys
+                .factorize(again.sys.reduced_values(&again.k))
+                .unwrap();
+            assert_eq!(again.sys.precision(), Precision::Double);
             let (r64, r32) = (m64.solve(&f).unwrap(), m32.solve(&f).unwrap());
             println!(
                 "L = {len}: residual {:e} (f64 factor: {:e})",

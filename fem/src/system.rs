@@ -25,7 +25,8 @@ const MAX_REFINEMENTS: usize = 3;
 /// Steps of an f32-factor solve at most: each gains 3-4 digits on the
 /// meshes of `latchfem bench --mixed` (6e-4, 1e-7, 3e-11, 1e-12), about
 /// one on a slender 157k-DOF cantilever; 20 bounds the cost at 20 solves
-/// of the f32 factor (about 8 of the f64 one) before the f64 fallback.
+/// of the f32 factor and 20 products with A (3 steps cost 2.4-3.6 f64
+/// solves there, so 20 cost roughly 16) before the column fails.
 const MIXED_STEPS: usize = 20;
 /// Relative residual a solve must reach, or it fails.
 pub const RESIDUAL_TOL: f64 = 1e-8;
@@ -37,9 +38,10 @@ pub enum Precision {
     #[default]
     Double,
     /// An f32 factor (half the memory; `latchfem bench --mixed` measured
-    /// 0.55x the factorisation time of the f64 one on 200-290k TET10
-    /// DOFs), each solve corrected in f64 by conjugate gradients
-    /// preconditioned by it ([`crate::mixed`]) to the estimated f64 floor.
+    /// 0.56x and 0.59x the factorisation time of the f64 one on 202k and
+    /// 292k TET10 DOFs), each solve corrected in f64 by conjugate gradients
+    /// preconditioned by it ([`crate::mixed`]) to the estimated f64 floor
+    /// (see `solve_reduced_mixed` for what is accepted).
     /// When the f32 factorisation fails (a pivot lost: κ·2⁻²⁴ near 1) the
     /// f64 factor is made at once. `problem::solve_static` uses it when the
     /// f64 factor does not fit in memory. Not the default: the floor is
@@ -227,6 +229,7 @@ impl ReducedSystem {
                 phase: "factorisation input",
             });
         }
+        self.single = None;
         match self.solver.factorize(&values) {
             Ok(()) => {
                 self.values = values;
@@ -251,6 +254,8 @@ impl ReducedSystem {
         }
         match self.solver.factorize_single(&values) {
             Ok(f) => {
+                // No f64 factor of other values may stay usable.
+                self.solver.release();
                 self.single = Some(f);
                 self.values = values;
                 Ok(Precision::Mixed)
@@ -456,11 +461,14 @@ impl ReducedSystem {
     /// column by conjugate gradients preconditioned by it, in f64 (which
     /// converges where refinement is slow: on a 157k-DOF cantilever
     /// refinement gained only a factor 4.6 per step), until the residual
-    /// is at the f64 floor ([`crate::mixed::solve`] with tolerance 0), so
-    /// that the answer is as accurate as the f64 factor's. The
-    /// column is accepted when its residual is at most [`REFINE_ABOVE`]
-    /// (what the f64 path accepts unrefined), or at the estimated f64
-    /// floor and below [`RESIDUAL_TOL`]; else [`FemError::Residual`].
+    /// reaches the f64 floor estimated from |A||x| ([`crate::mixed::solve`]
+    /// with tolerance 0) or stalls. The column is accepted as the f64 path
+    /// accepts its solves: at most [`REFINE_ABOVE`], or, at the estimated
+    /// floor or stalled, at most [`RESIDUAL_TOL`]; else
+    /// [`FemError::Residual`]. The residual can be higher than the f64
+    /// factor's would be (measured 6.7e-9 against 2.8e-10 on a beam at
+    /// ν = 0.499, where the estimate lies above the f64 floor); it is
+    /// reported.
     fn solve_reduced_mixed(
         &self,
         f: &SingleFactor,
@@ -478,14 +486,12 @@ impl ReducedSystem {
                 MIXED_STEPS,
             )?;
             let res = *s.residuals.last().expect("one residual at least");
-            // Converged: at the f64 floor estimated from |A||x| (a stall
-            // above it is the preconditioner's limit, not the floor:
-            // measured 6.7e-9 against the f64 factor's 2.8e-10 at ν = 0.499).
-            let accepted = res <= REFINE_ABOVE || (s.converged && res <= RESIDUAL_TOL);
+            let at_floor = s.converged || s.stalled;
+            let accepted = res <= REFINE_ABOVE || (at_floor && res <= RESIDUAL_TOL);
             if !accepted {
                 return Err(FemError::Residual {
                     residual: res,
-                    tolerance: REFINE_ABOVE,
+                    tolerance: if at_floor { RESIDUAL_TOL } else { REFINE_ABOVE },
                 });
             }
             col.copy_from_slice(&s.x);

@@ -3,8 +3,8 @@
 //! TET10 mesh) against the elasticity solve of that mesh with both bodies
 //! held (body B clamped on its loaded face and loaded on its contact
 //! surface instead of touching). Each is a whole `scene::run`: assembly, analysis, factorisation
-//! and the solve (for contact: the condensed system from the factor's
-//! trailing block and its active-set loop). The two run in interleaved
+//! and the solve (for contact: the condensed system from one pruned
+//! forward solve, and its active-set loop). The two run in interleaved
 //! pairs so that the machine's load affects both alike; the figure is the
 //! ratio per pair. A third run in each set condenses the contact rows by
 //! the other method (their DOFs ordered last, the factor's trailing
@@ -26,7 +26,8 @@ pub struct Pair {
     pub trailing_s: f64,
     /// The elasticity solve.
     pub elasticity_s: f64,
-    /// The contact run's phases (assembly, analysis, factorisation, solve), s.
+    /// The contact run's phases (assembly, analysis, factorisation,
+    /// condensed, solve), s.
     pub contact_phases: Vec<(String, f64)>,
     /// The trailing-block contact run's phases, s.
     pub trailing_phases: Vec<(String, f64)>,

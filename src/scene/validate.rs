@@ -176,13 +176,20 @@ impl Scene {
                     "the same enforcement and penalty for every contact pair",
                 ));
             }
-            condensation_of(c).map_err(|v| {
+            let cond = condensation_of(c).map_err(|v| {
                 inv.err(
                     &k("condensation"),
                     v,
                     "\"forward-solve\" or \"trailing-block\"",
                 )
             })?;
+            if i > 0 && condensation_of(&self.contact[0]).ok() != Some(cond) {
+                return Err(inv.err(
+                    &k("condensation"),
+                    format!("{:?}", c.condensation),
+                    "the same condensation for every contact pair",
+                ));
+            }
             if c.max_iterations == Some(0) {
                 return Err(inv.err(&k("max_iterations"), "0".into(), "at least 1"));
             }

@@ -73,9 +73,9 @@ impl Default for ContactOptions {
 }
 
 /// Which rows the factorisation prepares for (the *candidates*), and how
-/// the condensed system S = G K̂⁻¹ Gᵀ on them is formed (by dense algebra
-/// on the factor, without solves of the full system; see
-/// [`Condensation`]). Other rows stay exact: a row outside the candidates
+/// the condensed system S = G K̂⁻¹ Gᵀ on them is formed once from the
+/// factor ([`Condensation`]: a pruned forward solve, or dense algebra on
+/// the trailing block), with no solve of the full system per row. Other rows stay exact: a row outside the candidates
 /// that the solution would violate is added with its column K̂⁻¹Gᵀ
 /// solved in full (slower, still exact).
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -87,7 +87,9 @@ pub struct Candidates {
     pub gap_m: Option<f64>,
     /// At most this many DOFs under the candidate rows (with
     /// [`Condensation::TrailingBlock`] the dense trailing factor costs
-    /// m³/3 flops and 8m² bytes); beyond it, the rows of smallest gap are
+    /// m³/3 flops and 8m² bytes; with the forward solve, W takes 8 bytes
+    /// per row of the visited supernodes and per candidate row, e.g. 0.1 GB
+    /// on the default scene); beyond it, the rows of smallest gap are
     /// taken.
     pub max_dofs: usize,
     /// How S on the candidates is formed.
@@ -146,8 +148,9 @@ pub const ACTIVATION_PENETRATION: f64 = 1e-12;
 
 /// The refinement of the condensed unknowns stops when a correction is
 /// below this fraction of their largest magnitude: the round-off of the
-/// recovery solve itself, whose relative residual is 1e-13 to 1e-11
-/// (`system::REFINE_ABOVE`; 1.1e-11 on the default scene), and of a dense
+/// recovery solve itself, whose relative residual is measured at 1e-13 to
+/// 1e-11 (1.1e-11 on the default scene; a solve is accepted unrefined up
+/// to `system::REFINE_ABOVE`, 1e-10), and of a dense
 /// LU solve of these systems (condition numbers up to about 1e4). On the
 /// default scene the first correction is 3.2e-12 of z: skipping it (the
 /// bound was 1e-12) saves one solve of the full system and changes the

@@ -462,11 +462,11 @@ impl SparseCholesky {
     /// (equation, value) in the caller's numbering): m×m, column-major.
     ///
     /// On the supernodal factor this is Wᵀ W with W = L⁻¹ P B from one
-    /// forward solve that visits only the supernodes on the
-    /// elimination-tree paths from B's nonzeros to the root: half a solve
-    /// per column at most, and no solve where a column has no reach. On
-    /// faer's simplicial factor (small systems) it solves the columns in
-    /// full.
+    /// forward solve of all m columns together that visits only the
+    /// supernodes on the union of the elimination-tree paths from B's
+    /// nonzeros to the root (at most half a full solve per column; W is
+    /// stored on those supernodes' rows only, 8·rows·m bytes). On faer's
+    /// simplicial factor (small systems) it solves the columns in full.
     ///
     /// # Panics
     /// Before a successful factorisation, or with an equation out of range.
@@ -498,6 +498,13 @@ impl SparseCholesky {
             }
         }
         s
+    }
+
+    /// Frees the f64 factor (its values) and marks the system not
+    /// factorised, so that no solve can use values of an older matrix.
+    pub fn release(&mut self) {
+        self.l_values = Vec::new();
+        self.factored = false;
     }
 
     /// Equations ordered last ([`AnalysisOptions::last_nodes`]).
@@ -567,9 +574,11 @@ impl SparseCholesky {
                 })
             }
         };
+        // f32 values of L, half the bytes; the scratch (faer's permuted
+        // copy of A with its indices, and the f32 copy of the values) is
+        // still about 16 bytes per entry of A.
         let half = FactorStats {
             stored_l: self.stats.stored_l.div_ceil(2),
-            nnz_a: self.stats.nnz_a.div_ceil(2),
             ..self.stats
         };
         check_memory(&half)?;
