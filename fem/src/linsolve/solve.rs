@@ -21,6 +21,44 @@ fn blocks<'a>(ss: &dyn Layout, l: &'a [f64], s: usize) -> (MatRef<'a, f64>, MatR
     blk.split_at_row(w)
 }
 
+/// The rows of x (column-major, leading dimension `ld`, `ncols` columns)
+/// that one supernode's forward step works on: its own from `row`.
+struct Step<'a> {
+    x: &'a mut [f64],
+    ld: usize,
+    ncols: usize,
+    row: usize,
+}
+
+/// One supernode's forward step: x_s ← L_ss⁻¹ x_s on its own rows, then
+/// x[target(r)] −= (L_bs x_s)_r for every row r of its pattern `pat`.
+fn forward_step(
+    (top, bot): (MatRef<'_, f64>, MatRef<'_, f64>),
+    st: Step<'_>,
+    pat: &[usize],
+    target: impl Fn(usize) -> usize,
+    tmp: &mut Vec<f64>,
+    par: Par,
+) {
+    let (ld, ncols) = (st.ld, st.ncols);
+    let mut xm = MatMut::from_column_major_slice_mut(st.x, ld, ncols);
+    let mut xs = xm.rb_mut().subrows_mut(st.row, top.nrows());
+    solve_lower_triangular_in_place(top, xs.rb_mut(), par);
+    if pat.is_empty() {
+        return;
+    }
+    let p = pat.len();
+    tmp.resize(p * ncols, 0.0);
+    let t = MatMut::from_column_major_slice_mut(&mut tmp[..p * ncols], p, ncols);
+    matmul(t, Accum::Replace, bot, xs.rb(), 1.0, par);
+    for c in 0..ncols {
+        let xc = &mut st.x[c * ld..(c + 1) * ld];
+        for (&r, &v) in pat.iter().zip(&tmp[c * p..(c + 1) * p]) {
+            xc[target(r)] -= v;
+        }
+    }
+}
+
 /// Solves P A Pᵀ = L Lᵀ for the `ncols` right-hand sides in `rhs`
 /// (column-major n × ncols, the caller's numbering), in place:
 /// x = Pᵀ L⁻ᵀ L⁻¹ P b, one supernode after the other (forward, then
@@ -44,25 +82,15 @@ pub(crate) fn solve_in_place(
     }
     let mut tmp = Vec::new();
     for s in 0..ss.n_super() {
-        let (b, e) = (ss.begin()[s], ss.end()[s]);
+        let b = ss.begin()[s];
         let pat = &ss.rows()[ss.row_ptr()[s]..ss.row_ptr()[s + 1]];
-        let (top, bot) = blocks(ss, l, s);
-        let mut xm = MatMut::from_column_major_slice_mut(&mut x, n, ncols);
-        let mut xs = xm.rb_mut().subrows_mut(b, e - b);
-        solve_lower_triangular_in_place(top, xs.rb_mut(), par);
-        if pat.is_empty() {
-            continue;
-        }
-        let p = pat.len();
-        tmp.resize(p * ncols, 0.0);
-        let t = MatMut::from_column_major_slice_mut(&mut tmp[..p * ncols], p, ncols);
-        matmul(t, Accum::Replace, bot, xs.rb(), 1.0, par);
-        for c in 0..ncols {
-            let xc = &mut x[c * n..(c + 1) * n];
-            for (&r, &v) in pat.iter().zip(&tmp[c * p..(c + 1) * p]) {
-                xc[r] -= v;
-            }
-        }
+        let step = Step {
+            x: &mut x,
+            ld: n,
+            ncols,
+            row: b,
+        };
+        forward_step(blocks(ss, l, s), step, pat, |r| r, &mut tmp, par);
     }
     for s in (0..ss.n_super()).rev() {
         let (b, e) = (ss.begin()[s], ss.end()[s]);
@@ -199,32 +227,21 @@ pub(crate) fn forward_gram(
     }
     let mut tmp = Vec::new();
     for s in (0..ns).filter(|&s| marked[s]) {
-        let (w, o) = (end[s] - begin[s], offset[s]);
+        let w = end[s] - begin[s];
         let pat = &rows[row_ptr[s]..row_ptr[s + 1]];
-        let (top, bot) = blocks(ss, l, s);
         // Small supernodes: threads cost more than they save.
         let p_s = if w * (w + pat.len()) * m > 1 << 20 {
             par
         } else {
             Par::Seq
         };
-        let mut xm = MatMut::from_column_major_slice_mut(&mut x, r_total, m);
-        let mut xs = xm.rb_mut().subrows_mut(o, w);
-        solve_lower_triangular_in_place(top, xs.rb_mut(), p_s);
-        if pat.is_empty() {
-            continue;
-        }
-        let p = pat.len();
-        tmp.resize(p * m, 0.0);
-        let t = MatMut::from_column_major_slice_mut(&mut tmp[..p * m], p, m);
-        matmul(t, Accum::Replace, bot, xs.rb(), 1.0, p_s);
-        let targets: Vec<usize> = pat.iter().map(|&r| compact(r)).collect();
-        for c in 0..m {
-            let xc = &mut x[c * r_total..(c + 1) * r_total];
-            for (&r, &v) in targets.iter().zip(&tmp[c * p..(c + 1) * p]) {
-                xc[r] -= v;
-            }
-        }
+        let step = Step {
+            x: &mut x,
+            ld: r_total,
+            ncols: m,
+            row: offset[s],
+        };
+        forward_step(blocks(ss, l, s), step, pat, compact, &mut tmp, p_s);
     }
     let mut s_mat = vec![0.0; m * m];
     let w_all = MatRef::from_column_major_slice(&x, r_total, m);
