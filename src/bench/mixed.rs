@@ -116,15 +116,8 @@ pub fn on_pair(
     spec: crate::study::MeshSpec,
     mesh_dir: &std::path::Path,
 ) -> anyhow::Result<MixedRun> {
-    use crate::study::{self, Config, SceneKind, DEFAULT_LENGTH_M};
-    let cfg = Config {
-        scene: SceneKind::PairQuarter,
-        order: 2,
-        mesh: spec,
-        length_m: DEFAULT_LENGTH_M,
-    };
-    let (mesh, _) = study::ensure_mesh(&cfg, mesh_dir)?;
-    let ls = super::contact::held(&study::load_scene(&cfg, &mesh)?)?;
+    let (pair, _, _) = super::pair_scene(spec, mesh_dir)?;
+    let ls = super::contact::held(&pair)?;
     let (cons, _) = crate::scene::constraints(&ls)?;
     let f = crate::scene::load_vector(&ls, 1.0)?;
     let setup = ModelSetup {

@@ -108,17 +108,7 @@ pub fn fig9_sweep(
     mesh: crate::study::MeshSpec,
     mesh_dir: &std::path::Path,
 ) -> anyhow::Result<Fig9Bench> {
-    use crate::study::{self, Config, SceneKind, DEFAULT_LENGTH_M};
-    let cfg = Config {
-        scene: SceneKind::PairQuarter,
-        order: 2,
-        mesh,
-        length_m: DEFAULT_LENGTH_M,
-    };
-    let (mesh, meshing_s) = study::ensure_mesh(&cfg, mesh_dir)?;
-    let t = Instant::now();
-    let ls = study::load_scene(&cfg, &mesh)?;
-    let read_s = t.elapsed().as_secs_f64();
+    let (ls, meshing_s, read_s) = pair_scene(mesh, mesh_dir)?;
     let mut model = crate::scene::contact_model(&ls)?;
     let st = model.solver.stats();
     let t = Instant::now();
@@ -145,6 +135,26 @@ pub fn fig9_sweep(
         nnz_l: st.nnz_l,
         deflection_5mn_m: d5,
     })
+}
+
+/// The default scene (pair-quarter TET10) on the mesh `spec`, made with
+/// gmsh into `mesh_dir` on first use: the scene, the meshing time (s,
+/// as recorded when it was made) and the read time (s).
+pub fn pair_scene(
+    spec: crate::study::MeshSpec,
+    mesh_dir: &std::path::Path,
+) -> anyhow::Result<(crate::scene::LoadedScene, f64, f64)> {
+    use crate::study::{self, Config, SceneKind, DEFAULT_LENGTH_M};
+    let cfg = Config {
+        scene: SceneKind::PairQuarter,
+        order: 2,
+        mesh: spec,
+        length_m: DEFAULT_LENGTH_M,
+    };
+    let (mesh, meshing_s) = study::ensure_mesh(&cfg, mesh_dir)?;
+    let t = Instant::now();
+    let ls = study::load_scene(&cfg, &mesh)?;
+    Ok((ls, meshing_s, t.elapsed().as_secs_f64()))
 }
 
 /// One measured solve.
@@ -347,4 +357,40 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn opts(mixed: &str) -> BenchOptions {
+        BenchOptions {
+            n: 4,
+            n_compare: 4,
+            no_compare: true,
+            fig9_mesh: crate::study::parse_fig9_mesh(crate::study::FIG9_MESH).unwrap(),
+            no_fig9: true,
+            mesh_dir: "unused".into(),
+            factor_repeats: 0,
+            contact_pairs: 0,
+            sweep_pairs: 0,
+            mixed: mixed.into(),
+        }
+    }
+
+    /// Goal: `--mixed` takes "none" or comma-separated mesh specs, and a
+    /// spec that does not parse is refused naming the flag and the spec.
+    #[test]
+    fn mixed_meshes_parse_or_name_the_bad_spec() {
+        assert!(opts("none").mixed_meshes().unwrap().is_empty());
+        assert_eq!(
+            opts("plateau:28:1, graded:2").mixed_meshes().unwrap().len(),
+            2
+        );
+        let e = opts("plateau:28:1,plateau:x")
+            .mixed_meshes()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--mixed") && e.contains("plateau:x"), "{e}");
+    }
 }

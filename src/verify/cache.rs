@@ -66,6 +66,23 @@ pub struct LengthLaw {
 }
 
 impl LengthLaw {
+    /// The stored form of `certified`, the answer to `req`, solved by this
+    /// build in `total_s` (s).
+    fn new(req: &LawRequest, certified: Certified, total_s: f64) -> Self {
+        LengthLaw {
+            radius_m: req.radius_m,
+            material: req.material.label(),
+            length_m: req.length_m,
+            forces_n: req.forces_n.clone(),
+            tolerance: req.tolerance,
+            min_scale: req.min_scale,
+            commit: Some(sysinfo::COMMIT.to_string()),
+            solver_fingerprint: Some(sysinfo::SOLVER_FINGERPRINT.to_string()),
+            total_s,
+            certified,
+        }
+    }
+
     /// Whether this stored law is the certification `req` asks for (same
     /// design, forces, tolerance and finest scale; exact comparisons: the
     /// plan's constants, not measured values).
@@ -156,18 +173,7 @@ impl Cache {
                 let t = std::time::Instant::now();
                 let certified = certify::certify(req, &|m: &str| eprintln!("  law: {m}"))
                     .with_context(|| format!("certifying a = {:e} m", req.length_m))?;
-                LengthLaw {
-                    radius_m: req.radius_m,
-                    material: req.material.label(),
-                    length_m: req.length_m,
-                    forces_n: req.forces_n.clone(),
-                    tolerance: req.tolerance,
-                    min_scale: req.min_scale,
-                    commit: Some(sysinfo::COMMIT.to_string()),
-                    solver_fingerprint: Some(sysinfo::SOLVER_FINGERPRINT.to_string()),
-                    total_s: t.elapsed().as_secs_f64(),
-                    certified,
-                }
+                LengthLaw::new(req, certified, t.elapsed().as_secs_f64())
             }
         };
         let f = l.certified.finest();
@@ -278,23 +284,13 @@ mod tests {
         let plan = super::super::plan::Plan::new(true);
         let dir = std::path::Path::new("unused");
         let req = super::super::plan::length_request(&plan, 25e-6, dir);
-        let stored = LengthLaw {
-            radius_m: req.radius_m,
-            material: req.material.label(),
-            length_m: req.length_m,
-            forces_n: req.forces_n.clone(),
-            tolerance: req.tolerance,
-            min_scale: req.min_scale,
-            commit: None,
-            solver_fingerprint: None,
-            total_s: 0.0,
-            certified: Certified {
-                levels: vec![],
-                bound_m: vec![],
-                tangent_n_per_m: vec![],
-                stop: Stop::Certified,
-            },
+        let empty = Certified {
+            levels: vec![],
+            bound_m: vec![],
+            tangent_n_per_m: vec![],
+            stop: Stop::Certified,
         };
+        let stored = LengthLaw::new(&req, empty, 0.0);
         assert!(stored.answers(&req));
         let mut other = req.clone();
         other.material = crate::law::MaterialChoice::Isotropic {
