@@ -87,8 +87,12 @@ impl StaticModel {
         let k = asm.stiffness(mesh, material)?;
         t.assembly = t0.elapsed().as_secs_f64();
         let t1 = Instant::now();
-        let mut sys =
-            ReducedSystem::new(&asm.pattern, &constraints, &mesh.node_tags, &setup.analysis)?;
+        // The f32 factor is made by faer's loop, on faer's structure.
+        let mut analysis = setup.analysis.clone();
+        if setup.precision == Precision::Mixed {
+            analysis.numeric = crate::linsolve::Numeric::Faer;
+        }
+        let mut sys = ReducedSystem::new(&asm.pattern, &constraints, &mesh.node_tags, &analysis)?;
         t.analysis = t1.elapsed().as_secs_f64();
         let t2 = Instant::now();
         let mut values = sys.reduced_values(&k);

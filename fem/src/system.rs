@@ -353,8 +353,22 @@ impl ReducedSystem {
     }
 
     /// Y = A_ff X for `ncols` columns stored column-major (one pass over
-    /// the matrix for all columns).
+    /// the matrix per thread: the columns are split between rayon's
+    /// threads, and each column's sums are the same whatever the split).
     pub fn reduced_matmat(&self, x: &[f64], y: &mut [f64], ncols: usize) {
+        let n = self.n_free();
+        if ncols == 1 || n == 0 {
+            return self.reduced_matvec(x, y);
+        }
+        use rayon::prelude::*;
+        let per = ncols.div_ceil(rayon::current_num_threads().clamp(1, ncols));
+        x.par_chunks(n * per)
+            .zip(y.par_chunks_mut(n * per))
+            .for_each(|(xc, yc)| self.matmat_one_thread(xc, yc, xc.len() / n));
+    }
+
+    /// [`Self::reduced_matmat`] on the calling thread.
+    fn matmat_one_thread(&self, x: &[f64], y: &mut [f64], ncols: usize) {
         let n = self.n_free();
         if ncols == 1 {
             return self.reduced_matvec(x, y);

@@ -102,10 +102,20 @@ fn measure(label: String, model: &StaticModel, b: &[f64]) -> anyhow::Result<Mixe
     Ok(run)
 }
 
+/// The f64 baseline on faer's loop, whose symbolic structure the f32
+/// factor shares (the two factorisations then do the same operations).
+fn faer_loop(mut analysis: fem::linsolve::AnalysisOptions) -> ModelSetup {
+    analysis.numeric = fem::linsolve::Numeric::Faer;
+    ModelSetup {
+        analysis,
+        ..Default::default()
+    }
+}
+
 /// The TET10 box of side `n` (`super::box_problem`).
 pub fn on_box(n: usize) -> anyhow::Result<MixedRun> {
     let (mesh, mat, cons, f) = super::box_problem(n)?;
-    let model = StaticModel::new(&mesh, &mat, cons, &ModelSetup::default(), |_, _| {})?;
+    let model = StaticModel::new(&mesh, &mat, cons, &faer_loop(Default::default()), |_, _| {})?;
     let b: Vec<f64> = model.sys.dof_of_free.iter().map(|&d| f[d]).collect();
     measure(format!("box{n} TET10"), &model, &b)
 }
@@ -120,10 +130,7 @@ pub fn on_pair(
     let ls = super::contact::held(&pair)?;
     let (cons, _) = crate::scene::constraints(&ls)?;
     let f = crate::scene::load_vector(&ls, 1.0)?;
-    let setup = ModelSetup {
-        analysis: ls.ordering.into(),
-        ..Default::default()
-    };
+    let setup = faer_loop(ls.ordering.into());
     let model = StaticModel::new(&ls.mesh, &ls.material, cons, &setup, |_, _| {})?;
     let b: Vec<f64> = model.sys.dof_of_free.iter().map(|&d| f[d]).collect();
     measure(format!("pair-quarter {} held", spec.label()), &model, &b)

@@ -49,6 +49,11 @@ pub struct Level {
     pub meshing_s: f64,
     /// Reading, assembly, analysis, factorisation and the load sweep, s.
     pub solve_s: f64,
+    /// `solve_s` by phase (reading the mesh and scene, assembly, analysis,
+    /// factorisation, the condensed system, the load sweep), s; empty in
+    /// levels recorded before it was kept.
+    #[serde(default)]
+    pub phases_s: std::collections::BTreeMap<String, f64>,
     /// Peak resident memory of the process after this level, bytes.
     pub peak_rss_bytes: Option<u64>,
     /// The mesh file.
@@ -187,6 +192,7 @@ fn solve_level(
     let path = std::fs::canonicalize(&path).with_context(|| format!("mesh {}", path.display()))?;
     let sc = scene(req, mesh.scene, &path);
     let ls = crate::scene::from_scene(sc, &path)?;
+    let reading = t.elapsed().as_secs_f64();
     let fmax = req.forces_n.iter().cloned().fold(0.0, f64::max) * (1.0 + TANGENT_STEP);
     progress(&format!("factorising s = {:.2}", mesh.scale));
     let mut model = crate::scene::contact_model_for(&ls, Some(fmax))
@@ -204,7 +210,9 @@ fn solve_level(
         loads.len(),
         req.forces_n.len()
     ));
+    let t_sweep = Instant::now();
     let solved = model.solve_total_forces(&ls, &loads)?;
+    let sweep = t_sweep.elapsed().as_secs_f64();
     let mut d = Vec::new();
     let mut solves = Vec::new();
     let mut tan = Vec::new();
@@ -244,6 +252,17 @@ fn solve_level(
         contact: solves,
         meshing_s,
         solve_s: t.elapsed().as_secs_f64(),
+        phases_s: [
+            ("reading", reading),
+            ("assembly", model.timings.assembly),
+            ("analysis", model.timings.analysis),
+            ("factorisation", model.timings.factorisation),
+            ("condensed", model.timings.condensed),
+            ("sweep", sweep),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect(),
         peak_rss_bytes: crate::sysinfo::peak_memory_bytes(),
         mesh: path.display().to_string(),
     };

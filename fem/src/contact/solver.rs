@@ -387,7 +387,10 @@ impl ContactSolver {
         }
         let uc = self.model.prescribed();
         let mut kuc = vec![0.0; uc.len()];
-        self.model.matvec(&uc, &mut kuc);
+        // Supports held at zero (the usual case) need no product.
+        if uc.iter().any(|&x| x != 0.0) {
+            self.model.matvec(&uc, &mut kuc);
+        }
         let sys = &self.model.sys;
         let b: Vec<f64> = sys.dof_of_free.iter().map(|&d| f[d] - kuc[d]).collect();
         if let Some(alpha) = self.parallel_to_last(&b) {
@@ -573,11 +576,24 @@ impl ContactSolver {
         log: Vec<IterationRecord>,
         solves: usize,
     ) -> Result<(Vec<f64>, ContactReport)> {
+        let mut ku = vec![0.0; u_f.len()];
+        self.model.sys.reduced_matvec(&u_f, &mut ku);
+        self.finish_with(u_f, &ku, it, b, log, solves)
+    }
+
+    /// [`Self::finish`] with K̂ u_f given (a batch computes it for all its
+    /// loads in one pass over the matrix).
+    pub(super) fn finish_with(
+        &mut self,
+        u_f: Vec<f64>,
+        ku: &[f64],
+        it: active_set::Iterate,
+        b: Vec<f64>,
+        log: Vec<IterationRecord>,
+        solves: usize,
+    ) -> Result<(Vec<f64>, ContactReport)> {
         // Equilibrium residual of K̂ u − b − Σ G_kᵀ z_k (the identity with K).
         let sys = &self.model.sys;
-        let n = u_f.len();
-        let mut ku = vec![0.0; n];
-        sys.reduced_matvec(&u_f, &mut ku);
         let mut rhs = b;
         for (p, &j) in it.unknowns.iter().enumerate() {
             for &(i, c) in &self.rows_free[j] {

@@ -6,16 +6,19 @@
 //! equations ordered last.
 //!
 //! Two ways, chosen by [`Numeric`]:
-//! - [`Numeric::Faer`] (the default): faer's symbolic analysis of the
-//!   equations, faer's numeric loop (one supernode after the other,
-//!   threads only inside its dense kernels) and faer's solve;
-//! - [`Numeric::TreeParallel`]: with METIS, the supernodal structure from
-//!   faer's symbolic analysis of the node graph, expanded to the equations
-//!   ([`super::symbolic`]), the tree-parallel numeric loop
-//!   ([`super::tree`]) and the supernodal solve of [`super::solve`]; with
-//!   AMD (faer's own ordering) the tree-parallel loop runs on faer's
-//!   structure. `latchfem bench` measures it against faer's loop.
+//! - [`Numeric::TreeParallel`] (the default): with METIS, the supernodal
+//!   structure from faer's symbolic analysis of the node graph, expanded
+//!   to the equations ([`super::symbolic`]), the tree-parallel numeric
+//!   loop ([`super::tree`]); with AMD (faer's own ordering) the
+//!   tree-parallel loop runs on faer's structure;
+//! - [`Numeric::Faer`]: faer's symbolic analysis of the equations and
+//!   faer's numeric loop (one supernode after the other, threads only
+//!   inside its dense kernels); the f32 factor of [`SparseCholesky::factorize_single`]
+//!   needs it. `latchfem bench` measures one against the other.
 //!
+//! Both store the factor in the same supernodal layout
+//! ([`super::symbolic::Layout`]) and solve with [`super::solve`].
+
 //! Both store the factor in the same supernodal layout
 //! ([`super::symbolic::Layout`]).
 
@@ -79,20 +82,24 @@ impl FactorStats {
 
 /// Which numeric factorisation runs on the supernodal structure.
 ///
-/// faer's loop is the default: in `latchfem bench` on the 201,720-DOF
-/// TET10 box (2 threads, 2026-12-18, a machine shared with other jobs)
-/// the tree-parallel loop took 0.96x, 0.79x and 0.94x of its
-/// factorisation time (medians of 5, 5 and 4 interleaved pairs, single
-/// pairs 0.57x-1.50x): no clear margin.
+/// The tree-parallel loop is the default. `latchfem bench` (2 threads,
+/// 2026-12-18 19:15 UTC, a quiet machine) on the 201,720-DOF TET10 box:
+/// 0.79x faer's factorisation time (3 interleaved pairs, 0.69x-0.82x),
+/// and its analysis 1.20 s against 1.69 s (the symbolic step on the node
+/// graph); on the meshes of the paper design's `law` family (slabs of
+/// 6-13 node planes, 26k-160k DOFs) 0.35x-0.65x, since faer's loop runs
+/// their many mid-sized supernodes on one thread. (Earlier runs on a
+/// loaded machine gave 0.79x-0.96x medians on the box.)
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
 pub enum Numeric {
     /// faer's loop over the supernodes in order (threads only inside the
-    /// dense kernels of one supernode; the default).
-    #[default]
+    /// dense kernels of one supernode).
     Faer,
     /// Independent subtrees of the elimination tree concurrently, then the
     /// separators near the root with parallel dense kernels
-    /// ([`super::tree`]), on the node-graph symbolic analysis.
+    /// ([`super::tree`]), on the node-graph symbolic analysis (the
+    /// default).
+    #[default]
     TreeParallel,
 }
 
@@ -321,10 +328,9 @@ impl SparseCholesky {
         self.timings
     }
 
-    /// The numeric loop in use: [`Numeric::Faer`] unless
-    /// [`Numeric::TreeParallel`] was asked for (and faer's loop also when
-    /// the tree-parallel one was asked for but faer chose its simplicial
-    /// factor, for AMD on small, sparse factors).
+    /// The numeric loop in use: the one asked for, except faer's loop
+    /// when the tree-parallel one was asked for but faer chose its
+    /// simplicial factor (AMD on small, sparse factors).
     pub fn numeric(&self) -> Numeric {
         if self.plan.is_some() {
             Numeric::TreeParallel
@@ -443,10 +449,19 @@ impl SparseCholesky {
         assert!(self.factored, "solve before a successful factorisation");
         let n = self.pattern.n;
         assert_eq!(rhs.len(), n * ncols);
+        if let Some(l) = layout(&self.structure) {
+            let identity: Vec<usize>;
+            let perm = match self.perm_fwd() {
+                Some(p) => p,
+                None => {
+                    identity = (0..n).collect();
+                    &identity
+                }
+            };
+            return solve::solve_columns(l, &self.l_values, perm, rhs, ncols, self.par);
+        }
         match &self.structure {
-            Structure::Nodes(s) => {
-                solve::solve_in_place(s, &self.l_values, &s.perm_fwd, rhs, ncols, self.par)
-            }
+            Structure::Nodes(_) => unreachable!("the node structure is supernodal"),
             Structure::Faer(symbolic) => {
                 let llt = LltRef::<'_, usize, f64>::new(symbolic, &self.l_values);
                 let req = symbolic.solve_in_place_scratch::<f64>(ncols, self.par);

@@ -59,6 +59,45 @@ fn forward_step(
     }
 }
 
+/// Work (w·(w + rows)·ncols) below which a supernode's dense kernels run
+/// on one thread: waking the pool costs more than it saves.
+const PARALLEL_STEP_WORK: usize = 1 << 20;
+
+/// The dense kernels' parallelism for one supernode's step.
+fn step_par(w: usize, below: usize, ncols: usize, par: Par) -> Par {
+    if w * (w + below) * ncols > PARALLEL_STEP_WORK {
+        par
+    } else {
+        Par::Seq
+    }
+}
+
+/// [`solve_in_place`] with several right-hand sides split between the
+/// threads of `par`, each group solved on one thread (every column's
+/// arithmetic is independent of the others, so the split only changes
+/// which thread reads the factor); one column uses `par` inside the large
+/// supernodes' kernels.
+pub(crate) fn solve_columns(
+    ss: &dyn Layout,
+    l: &[f64],
+    perm_fwd: &[usize],
+    rhs: &mut [f64],
+    ncols: usize,
+    par: Par,
+) {
+    let threads = par.degree().min(ncols);
+    if threads < 2 {
+        return solve_in_place(ss, l, perm_fwd, rhs, ncols, par);
+    }
+    let n = ss.n();
+    let per = ncols.div_ceil(threads);
+    use rayon::prelude::*;
+    rhs.par_chunks_mut(n * per).for_each(|chunk| {
+        let k = chunk.len() / n;
+        solve_in_place(ss, l, perm_fwd, chunk, k, Par::Seq)
+    });
+}
+
 /// Solves P A Pᵀ = L Lᵀ for the `ncols` right-hand sides in `rhs`
 /// (column-major n × ncols, the caller's numbering), in place:
 /// x = Pᵀ L⁻ᵀ L⁻¹ P b, one supernode after the other (forward, then
@@ -90,7 +129,8 @@ pub(crate) fn solve_in_place(
             ncols,
             row: b,
         };
-        forward_step(blocks(ss, l, s), step, pat, |r| r, &mut tmp, par);
+        let p_s = step_par(ss.end()[s] - b, pat.len(), ncols, par);
+        forward_step(blocks(ss, l, s), step, pat, |r| r, &mut tmp, p_s);
     }
     for s in (0..ss.n_super()).rev() {
         let (b, e) = (ss.begin()[s], ss.end()[s]);
@@ -106,11 +146,12 @@ pub(crate) fn solve_in_place(
         }
         let mut xm = MatMut::from_column_major_slice_mut(&mut x, n, ncols);
         let mut xs = xm.rb_mut().subrows_mut(b, e - b);
+        let p_s = step_par(e - b, p, ncols, par);
         if p > 0 {
             let g = MatRef::from_column_major_slice(&tmp[..p * ncols], p, ncols);
-            matmul(xs.rb_mut(), Accum::Add, bot.transpose(), g, -1.0, par);
+            matmul(xs.rb_mut(), Accum::Add, bot.transpose(), g, -1.0, p_s);
         }
-        solve_upper_triangular_in_place(top.transpose(), xs, par);
+        solve_upper_triangular_in_place(top.transpose(), xs, p_s);
     }
     for c in 0..ncols {
         let (xc, bc) = (&x[c * n..(c + 1) * n], &mut rhs[c * n..(c + 1) * n]);
@@ -229,12 +270,7 @@ pub(crate) fn forward_gram(
     for s in (0..ns).filter(|&s| marked[s]) {
         let w = end[s] - begin[s];
         let pat = &rows[row_ptr[s]..row_ptr[s + 1]];
-        // Small supernodes: threads cost more than they save.
-        let p_s = if w * (w + pat.len()) * m > 1 << 20 {
-            par
-        } else {
-            Par::Seq
-        };
+        let p_s = step_par(w, pat.len(), m, par);
         let step = Step {
             x: &mut x,
             ld: r_total,

@@ -395,3 +395,59 @@ fn inverse_gram_is_bt_ainv_b() {
     assert!(d < 1e-12, "small grid: {d:e}");
     assert!(ch.inverse_gram(&[]).is_empty());
 }
+
+/// Goal: several right-hand sides split between the threads
+/// ([`super::solve::solve_columns`]) give each column the solution it
+/// gets alone, on both structures, and solve the system. Tolerances:
+/// 1e-13 between the split and the single solves (the same factor and
+/// backward-stable triangular solves that differ only in the order of
+/// floating-point sums; κ ≤ 210, `grid3`), 1e-13 for the relative
+/// residual (backward stability: a small multiple of n·ε·κ would allow
+/// more; measured near 1e-16).
+#[test]
+fn split_columns_solve_like_single_columns() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(3)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let (pat, vals, node_of) = grid3(9, 8, 7);
+        let n = pat.n;
+        let ncols = 7;
+        let b: Vec<f64> = (0..n * ncols)
+            .map(|k| ((k * 53) % 29) as f64 - 14.0)
+            .collect();
+        for numeric in [Numeric::Faer, Numeric::TreeParallel] {
+            let opts = AnalysisOptions {
+                ordering: Ordering::Metis,
+                numeric,
+                ..Default::default()
+            };
+            let mut ch = SparseCholesky::analyse(pat.clone(), &node_of, &opts).unwrap();
+            ch.factorize(&vals).unwrap();
+            let mut all = b.clone();
+            ch.solve_in_place(&mut all, ncols);
+            for c in 0..ncols {
+                let (x, bc) = (&all[c * n..(c + 1) * n], &b[c * n..(c + 1) * n]);
+                let mut one = bc.to_vec();
+                ch.solve_in_place(&mut one, 1);
+                let d = rel_diff(x, &one);
+                assert!(d < 1e-13, "{numeric:?} column {c}: {d:e}");
+                // r = b − A x with A's upper triangle.
+                let mut r = bc.to_vec();
+                for j in 0..n {
+                    for p in pat.col_ptr[j]..pat.col_ptr[j + 1] {
+                        let i = pat.row_idx[p];
+                        r[i] -= vals[p] * x[j];
+                        if i != j {
+                            r[j] -= vals[p] * x[i];
+                        }
+                    }
+                }
+                let res = r.iter().map(|v| v * v).sum::<f64>().sqrt()
+                    / bc.iter().map(|v| v * v).sum::<f64>().sqrt();
+                assert!(res < 1e-13, "{numeric:?} column {c}: residual {res:e}");
+            }
+        }
+    });
+}

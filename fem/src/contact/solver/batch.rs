@@ -57,13 +57,23 @@ impl ContactSolver {
         }
         let pending = self.iterate_and_recover(&sols, enforcement, opts)?;
         drop(sols);
+        // K̂ u_f of every recovered load in one pass over the matrix.
+        let n = self.model.sys.n_free();
+        let done: Vec<&[f64]> = pending.iter().flatten().map(|r| r.0.as_slice()).collect();
+        let mut ku = vec![0.0; n * done.len()];
+        self.model
+            .sys
+            .reduced_matmat(&done.concat(), &mut ku, done.len());
+        drop(done);
+        let mut ku = ku.chunks(n.max(1));
         let mut out = Vec::with_capacity(fs.len());
         for (f, p) in fs.iter().zip(pending) {
             match p {
                 Some((u_f, z, p)) => {
                     let mut it = p.conv.iterate;
                     it.z = z;
-                    out.push(self.finish(u_f, it, p.b, p.log, p.solves)?);
+                    let kuq = ku.next().expect("one product per recovered load");
+                    out.push(self.finish_with(u_f, kuq, it, p.b, p.log, p.solves)?);
                 }
                 None => out.push(self.solve(f, enforcement, opts)?),
             }
