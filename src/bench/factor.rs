@@ -1,10 +1,11 @@
-//! `latchfem bench`, factorisation part: faer's supernodal loop (the
-//! default) against the tree-parallel loop (an option) on the same
+//! `latchfem bench`, factorisation part: faer's supernodal loop against
+//! the tree-parallel loop (the default) on the same
 //! TET10 box, in the same run, interleaved (faer, tree, faer, tree, ...)
 //! so that a change of the machine's load hits both alike. Each run is a
 //! fresh analysis (ordering, symbolic, plan), one numeric factorisation
 //! and one solve with its residual check; the two loops' solutions are
-//! compared.
+//! compared. Then the ceiling: faer's dense matrix product on the
+//! shapes the factorisation runs, measured in the same run.
 //!
 //! Besides wall times it records the CPU time of the process's threads and
 //! the time they waited for a CPU (Linux `/proc/self/task/*/schedstat`): a
@@ -301,6 +302,7 @@ pub fn print(c: &FactorComparison, threads: usize, peak1: f64) {
             100.0 * share
         );
     }
+    print_ceiling(c, threads, peak1);
     let profiles: Vec<&fem::linsolve::NumericProfile> =
         c.runs.iter().filter_map(|r| r.profile.as_ref()).collect();
     if !profiles.is_empty() {
@@ -325,4 +327,35 @@ pub fn print(c: &FactorComparison, threads: usize, peak1: f64) {
             wt / (upd + dense) / 1e9
         );
     }
+}
+
+/// The dense products' ceiling, measured now: faer's matmul on the shape
+/// of a large update into a top supernode of the box (7800 × 2000 ×
+/// 256: rows × descendant width × column block) and on a square 4000³,
+/// on one thread and on `threads`, against the FMA peak; then the faster
+/// loop's factorisation rate as a share of the product's on `threads`.
+fn print_ceiling(c: &FactorComparison, threads: usize, peak1: f64) {
+    let shapes = [(7800, 2000, 256), (4000, 4000, 4000)];
+    let mut best_par = 0.0f64;
+    let mut parts = Vec::new();
+    for (m, k, n) in shapes {
+        let one = fem::linsolve::gemm_rate(m, k, n, 1, 2);
+        let all = fem::linsolve::gemm_rate(m, k, n, threads, 2);
+        best_par = best_par.max(all);
+        parts.push(format!(
+            "{m}x{k}x{n}: {one:.1} GFLOP/s on 1 thread ({:.0}% of one core's peak), {all:.1} on {threads} ({:.0}%)",
+            100.0 * one / peak1,
+            100.0 * all / (peak1 * threads as f64)
+        ));
+    }
+    let fastest = c
+        .runs
+        .iter()
+        .map(|r| r.flops / r.factorisation_s / 1e9)
+        .fold(0.0, f64::max);
+    println!(
+        "  dense ceiling (faer's matmul, same run): {}; the fastest factorisation ({fastest:.1} GFLOP/s) reached {:.0}% of the faster product on {threads} threads",
+        parts.join("; "),
+        100.0 * fastest / best_par
+    );
 }

@@ -158,3 +158,37 @@ pub fn gram(w: &[f64], m: usize, k: usize) -> Vec<f64> {
     );
     g
 }
+
+/// The rate of faer's dense product C (m×n) = A (m×k) B (k×n) on
+/// `threads` threads (1: sequential), in GFLOP/s (2mkn operations per
+/// product): the best of `reps` timed products after one warm-up. The
+/// supernodal factorisations spend most of their time in these kernels,
+/// so this is their ceiling on the machine (`latchfem bench`).
+pub fn gemm_rate(m: usize, k: usize, n: usize, threads: usize, reps: usize) -> f64 {
+    use faer::linalg::matmul::matmul;
+    let a = faer::Mat::<f64>::from_fn(m, k, |i, j| ((i * 7 + j * 3) % 11) as f64 * 0.1);
+    let b = faer::Mat::<f64>::from_fn(k, n, |i, j| ((i * 5 + j) % 13) as f64 * 0.1);
+    let mut c = faer::Mat::<f64>::zeros(m, n);
+    let par = if threads > 1 {
+        faer::Par::rayon(threads)
+    } else {
+        faer::Par::Seq
+    };
+    let mut best = f64::INFINITY;
+    for r in 0..=reps {
+        let t = std::time::Instant::now();
+        matmul(
+            c.as_mut(),
+            faer::Accum::Replace,
+            a.as_ref(),
+            b.as_ref(),
+            1.0,
+            par,
+        );
+        if r > 0 {
+            best = best.min(t.elapsed().as_secs_f64());
+        }
+    }
+    std::hint::black_box(c[(0, 0)]);
+    2.0 * (m * k * n) as f64 / best / 1e9
+}

@@ -25,7 +25,7 @@ pub use cholesky::{
     AnalysisOptions, AnalysisTimings, FactorError, FactorStats, Numeric, SingleFactor,
     SparseCholesky, UpperCsc,
 };
-pub use dense::{gram, lower_solve, singular_rcond, DenseLu};
+pub use dense::{gemm_rate, gram, lower_solve, singular_rcond, DenseLu};
 pub use ordering::{metis_order, node_metis_perm, Ordering};
 pub use tree::NumericProfile;
 
