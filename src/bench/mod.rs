@@ -114,8 +114,10 @@ pub fn fig9_sweep(
     let t = Instant::now();
     let mut solves = 0;
     let mut d5 = f64::NAN;
-    for &f in &crate::fig9::DEFAULT_FORCES_N {
-        let r = model.solve_total_force(&ls, f)?;
+    // As `latchfem fig9` solves them: one batch on the one factorisation.
+    let forces = crate::fig9::DEFAULT_FORCES_N;
+    let solved = model.solve_total_forces(&ls, &forces)?;
+    for (&f, r) in forces.iter().zip(&solved) {
         solves += r.report.solves;
         if (f - 5e-3).abs() < 1e-12 {
             d5 = crate::scene::deflection(&ls, &r.u)?.unwrap_or(f64::NAN);

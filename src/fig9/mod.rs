@@ -213,25 +213,29 @@ pub fn run(args: &Fig9Options) -> anyhow::Result<Fig9Summary> {
         forces.len()
     );
     let mut model = scene::contact_model(&ls)?;
-    let bar = if std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(forces.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} loads {msg} [{elapsed}]")
-                .expect("valid template"),
-        );
-        Some(b)
-    } else {
-        None
-    };
+    // All loads as one batch on the one factorisation (the recovery
+    // solves read the factor once for all of them).
+    let spinner = std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new_spinner();
+        b.set_message(format!("solving {} loads as one batch", forces.len()));
+        b.enable_steady_tick(std::time::Duration::from_millis(200));
+        b
+    });
     let t_sweep = std::time::Instant::now();
+    let solved = model
+        .solve_total_forces(&ls, &forces)
+        .with_context(|| format!("solving the loads {forces:?} N"))?;
+    if let Some(b) = spinner {
+        b.finish_and_clear();
+    } else {
+        eprintln!(
+            "  {} loads done in {:.2} s",
+            forces.len(),
+            t_sweep.elapsed().as_secs_f64()
+        );
+    }
     let mut rows = Vec::new();
-    for &f in &forces {
-        if let Some(b) = &bar {
-            b.set_message(format!("F = {:.3} mN", f * 1e3));
-        }
-        let r = model
-            .solve_total_force(&ls, f)
-            .with_context(|| format!("solving F = {f:e} N"))?;
+    for (&f, r) in forces.iter().zip(&solved) {
         let d = scene::deflection(&ls, &r.u)?.expect("checked above");
         let p = f / geo.length;
         rows.push(Fig9Row {
@@ -254,15 +258,8 @@ pub fn run(args: &Fig9Options) -> anyhow::Result<Fig9Summary> {
             force_balance_rel: r.summary.force_balance_rel,
             solve_s: r.time_s,
         });
-        if let Some(b) = &bar {
-            b.inc(1);
-        } else {
-            eprintln!("  F = {:.3} mN done in {:.2} s", f * 1e3, r.time_s);
-        }
     }
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    drop(solved);
     let sweep_s = t_sweep.elapsed().as_secs_f64();
 
     let secant_fem = secant_at(&rows, REFERENCE_FORCE_N);
