@@ -266,18 +266,32 @@ pub(crate) fn forward_gram(
             x[q * r_total + compact(new_of(i))] += v;
         }
     }
-    let mut tmp = Vec::new();
-    for s in (0..ns).filter(|&s| marked[s]) {
-        let w = end[s] - begin[s];
-        let pat = &rows[row_ptr[s]..row_ptr[s + 1]];
-        let p_s = step_par(w, pat.len(), m, par);
-        let step = Step {
-            x: &mut x,
-            ld: r_total,
-            ncols: m,
-            row: offset[s],
-        };
-        forward_step(blocks(ss, l, s), step, pat, compact, &mut tmp, p_s);
+    // The columns are independent: split them between the threads, each
+    // group's forward solve on one thread (as in `solve_columns`).
+    let threads = par.degree().clamp(1, m);
+    let per = m.div_ceil(threads);
+    let forward = |xc: &mut [f64], kpar: Par| {
+        let k = xc.len() / r_total;
+        let mut tmp = Vec::new();
+        for s in (0..ns).filter(|&s| marked[s]) {
+            let w = end[s] - begin[s];
+            let pat = &rows[row_ptr[s]..row_ptr[s + 1]];
+            let step = Step {
+                x: &mut *xc,
+                ld: r_total,
+                ncols: k,
+                row: offset[s],
+            };
+            let p_s = step_par(w, pat.len(), k, kpar);
+            forward_step(blocks(ss, l, s), step, pat, compact, &mut tmp, p_s);
+        }
+    };
+    if threads > 1 && r_total > 0 {
+        use rayon::prelude::*;
+        x.par_chunks_mut(r_total * per)
+            .for_each(|xc| forward(xc, Par::Seq));
+    } else if r_total > 0 {
+        forward(&mut x, par);
     }
     let mut s_mat = vec![0.0; m * m];
     let w_all = MatRef::from_column_major_slice(&x, r_total, m);
