@@ -9,10 +9,12 @@
 //! - `symbolic`: the supernodal structure from the node graph (faer's
 //!   symbolic analysis of the nodes, expanded to the equations);
 //! - `tree`: the tree-parallel numeric loop (independent subtrees
-//!   concurrently; an option, faer's loop is the default);
-//! - `solve`: the supernodal triangular solves and the trailing block.
-//! - [`dense`]: dense LU with a condition estimate, triangular solves and
-//!   Gram products.
+//!   concurrently; the default, faer's loop an option);
+//! - `solve`: the supernodal triangular solves (several right-hand sides
+//!   split between the threads), the pruned forward solve of the contact
+//!   condensation and the trailing block.
+//! - [`dense`]: dense LU with a condition estimate, triangular solves,
+//!   Gram products and the dense-product ceiling [`gemm_rate`].
 
 pub mod cholesky;
 pub mod dense;
