@@ -252,20 +252,30 @@ impl MortarOperator {
                 (side, "rigid plane".to_string())
             }
         };
+        // The faces' paired points in parallel (each face reads the mesh
+        // and the master only), then accumulated in face order, so that
+        // the sums are those of a sequential loop.
+        use rayon::prelude::*;
+        let faces: Vec<FacePoints> = slave
+            .members
+            .par_iter()
+            .map(|&f| slave_face_points(ctx, &master, f))
+            .collect();
         let mut acc: BTreeMap<usize, Acc> = BTreeMap::new();
-        let mut points = Vec::new();
-        for &f in &slave.members {
-            points.clear();
-            let face_area = self.slave_face_points(ctx, &master, f, &mut points);
+        for (&f, fp) in slave.members.iter().zip(&faces) {
+            self.slave_points += fp.slave_points;
+            self.segments += fp.segments;
+            self.paired_points += fp.points.len();
             let depth = {
                 let c = ctx.face_cells[f];
                 let mut xc = [[0.0; 3]; crate::element::MAX_NODES];
                 crate::element::cell_coords(mesh, c, &mut xc);
                 3.0 * crate::element::volume(mesh.cell_kind, &xc[..mesh.cell_kind.nodes()])
-                    / face_area
+                    / fp.area
             };
-            accumulate(mesh, &mut acc, f, depth, &points);
+            accumulate(mesh, &mut acc, f, depth, &fp.points);
         }
+        drop(faces);
         if self.paired_points == paired_before {
             let search_m = match &master {
                 MasterSide::Surface(sm) => sm.grid.max_diameter,
@@ -303,37 +313,43 @@ impl MortarOperator {
         }
         Ok(())
     }
+}
 
-    /// The paired integration points of slave face `f` (appended to
-    /// `points`); returns the face's area (m², its own rule).
-    fn slave_face_points(
-        &mut self,
-        ctx: &Context,
-        master: &MasterSide,
-        f: usize,
-        points: &mut Vec<PairedPoint>,
-    ) -> f64 {
-        let mesh = ctx.mesh;
-        let k = mesh.face(f).len();
-        let x = face_coords(mesh, f);
-        let mut face_area = 0.0;
-        for (p, w) in ctx.rule.iter() {
-            let (xs, nv) = tri::map(&x[..k], *p);
-            let da = w * norm(nv);
-            face_area += da;
-            self.slave_points += 1;
-            if let MasterSide::Plane { .. } = master {
-                if let Some(mp) = master.closest(ctx, xs) {
-                    points.push(paired_point(*p, da, xs, k, &mp));
-                }
+/// One slave face's paired integration points, its area (m², its own
+/// rule) and what it counted.
+struct FacePoints {
+    points: Vec<PairedPoint>,
+    area: f64,
+    slave_points: usize,
+    segments: usize,
+}
+
+/// The paired integration points of slave face `f`.
+fn slave_face_points(ctx: &Context, master: &MasterSide, f: usize) -> FacePoints {
+    let mesh = ctx.mesh;
+    let k = mesh.face(f).len();
+    let x = face_coords(mesh, f);
+    let mut out = FacePoints {
+        points: Vec::new(),
+        area: 0.0,
+        slave_points: 0,
+        segments: 0,
+    };
+    for (p, w) in ctx.rule.iter() {
+        let (xs, nv) = tri::map(&x[..k], *p);
+        let da = w * norm(nv);
+        out.area += da;
+        out.slave_points += 1;
+        if let MasterSide::Plane { .. } = master {
+            if let Some(mp) = master.closest(ctx, xs) {
+                out.points.push(paired_point(*p, da, xs, k, &mp));
             }
         }
-        if let MasterSide::Surface(sm) = master {
-            self.segments += sm.segment_points(ctx, &x[..k], points);
-        }
-        self.paired_points += points.len();
-        face_area
     }
+    if let MasterSide::Surface(sm) = master {
+        out.segments += sm.segment_points(ctx, &x[..k], &mut out.points);
+    }
+    out
 }
 
 /// The paired point at slave reference coordinates `xi` (position `xs`, m;
