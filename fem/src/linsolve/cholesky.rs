@@ -19,9 +19,6 @@
 //! Both store the factor in the same supernodal layout
 //! ([`super::symbolic::Layout`]) and solve with [`super::solve`].
 
-//! Both store the factor in the same supernodal layout
-//! ([`super::symbolic::Layout`]).
-
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization};
 use faer::sparse::linalg::cholesky::{
