@@ -116,10 +116,11 @@ fn fig9_runs_on_the_small_scene() {
 /// - `deflection_error_m` is present and at most 5e-2 × δ at both forces,
 ///   and fig9.json says certified with three levels;
 /// - δ(5 mN) lies within its own bound plus the reference's uncertainty
-///   of δ∞(5 mN) = 9.8093 ± 0.0384 nm: the Richardson-extrapolated value of
-///   the graded pair-quarter TET10 levels in docs/verification.md §2 (a
-///   different mesh family, solved by `latchfem verify` at commit a35149b;
-///   a regression value with that provenance, not an output of this path).
+///   of δ∞(5 mN) = 9.8062 ± 0.0408 nm: the Richardson-extrapolated value of
+///   the graded pair-quarter TET10 levels in docs/verification.md §1 (a
+///   different mesh family, solved by `latchfem verify` at commit f5bb10f,
+///   2026-12-18; 9.8093 ± 0.0384 nm at a35149b; a regression value with
+///   that provenance, not an output of this path).
 #[test]
 fn fig9_default_path_is_certified() {
     let out = tempfile::tempdir().unwrap();
@@ -148,7 +149,7 @@ fn fig9_default_path_is_certified() {
             .expect("the certified path fills deflection_error_m");
         assert!(e > 0.0 && e <= 5e-2 * d, "bound {e:e} of δ = {d:e}");
         if r[col("force_N")].parse::<f64>().unwrap() == 5e-3 {
-            let (reference, u) = (9.8093e-9, 0.0384e-9);
+            let (reference, u) = (9.8062e-9, 0.0408e-9);
             assert!(
                 (d - reference).abs() <= e + u,
                 "δ(5 mN) = {d:e} ± {e:e} m against the report's {reference:e} ± {u:e} m"

@@ -165,7 +165,9 @@ pub struct Record {
     pub deflection_m: Vec<f64>,
     /// Centre deflection per force, m.
     pub deflection_centre_m: Vec<f64>,
-    /// Half-width per force, m.
+    /// Half-width per force, m (NaN where the scene found none: written
+    /// as null, read back as NaN).
+    #[serde(deserialize_with = "nan_for_null")]
     pub half_width_m: Vec<f64>,
     /// Active-set iterations per force.
     pub iterations: Vec<usize>,
@@ -200,4 +202,11 @@ impl Record {
             + self.factorisation_s
             + self.contact_s
     }
+}
+
+/// A list of numbers in which null (how serde_json writes NaN) stands for
+/// a value that was not found: read back as NaN.
+fn nan_for_null<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    let v: Vec<Option<f64>> = Vec::deserialize(d)?;
+    Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
 }

@@ -357,4 +357,30 @@ mod tests {
         assert_eq!(got.solver_fingerprint, None);
         assert_eq!(got.deflection_m, r.deflection_m);
     }
+
+    /// Goal: the committed docs/verification/verify.json reads back as
+    /// `--reuse` reads it, including the uniform meshes' half-widths that
+    /// no contact zone gave (written as null, read as NaN, not 0).
+    #[test]
+    fn committed_verify_json_reads_back_with_absent_half_widths() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/verification/verify.json");
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::copy(path, dir.path().join("verify.json")).unwrap();
+        let c = Cache::open(dir.path(), dir.path(), true).unwrap();
+        assert!(!c.previous.is_empty());
+        let absent: usize = c
+            .previous
+            .iter()
+            .map(|r| r.half_width_m.iter().filter(|h| h.is_nan()).count())
+            .sum();
+        assert!(
+            absent > 0,
+            "the uniform meshes find no half-width at some forces"
+        );
+        assert!(c
+            .previous
+            .iter()
+            .flat_map(|r| &r.half_width_m)
+            .all(|h| h.is_nan() || *h > 0.0));
+    }
 }
