@@ -455,7 +455,7 @@ impl SparseCholesky {
                     &identity
                 }
             };
-            return solve::solve_columns(l, &self.l_values, perm, rhs, ncols, self.par);
+            return solve::solve_in_place(l, &self.l_values, perm, rhs, ncols, self.par);
         }
         match &self.structure {
             Structure::Nodes(_) => unreachable!("the node structure is supernodal"),

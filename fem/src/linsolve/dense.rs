@@ -163,8 +163,12 @@ pub fn gram(w: &[f64], m: usize, k: usize) -> Vec<f64> {
 /// `threads` threads (1: sequential), in GFLOP/s (2mkn operations per
 /// product): the best of `reps` timed products after one warm-up. The
 /// supernodal factorisations spend most of their time in these kernels,
-/// so this is their ceiling on the machine (`latchfem bench`).
+/// so this is their ceiling on the machine (`latchfem bench`). NaN (not
+/// measured) for an empty shape or no timed repetition.
 pub fn gemm_rate(m: usize, k: usize, n: usize, threads: usize, reps: usize) -> f64 {
+    if m == 0 || k == 0 || n == 0 || reps == 0 {
+        return f64::NAN;
+    }
     use faer::linalg::matmul::matmul;
     let a = faer::Mat::<f64>::from_fn(m, k, |i, j| ((i * 7 + j * 3) % 11) as f64 * 0.1);
     let b = faer::Mat::<f64>::from_fn(k, n, |i, j| ((i * 5 + j) % 13) as f64 * 0.1);

@@ -72,36 +72,14 @@ fn step_par(w: usize, below: usize, ncols: usize, par: Par) -> Par {
     }
 }
 
-/// [`solve_in_place`] with several right-hand sides split between the
-/// threads of `par`, each group solved on one thread (every column's
-/// arithmetic is independent of the others, so the split only changes
-/// which thread reads the factor); one column uses `par` inside the large
-/// supernodes' kernels.
-pub(crate) fn solve_columns(
-    ss: &dyn Layout,
-    l: &[f64],
-    perm_fwd: &[usize],
-    rhs: &mut [f64],
-    ncols: usize,
-    par: Par,
-) {
-    let threads = par.degree().min(ncols);
-    if threads < 2 {
-        return solve_in_place(ss, l, perm_fwd, rhs, ncols, par);
-    }
-    let n = ss.n();
-    let per = ncols.div_ceil(threads);
-    use rayon::prelude::*;
-    rhs.par_chunks_mut(n * per).for_each(|chunk| {
-        let k = chunk.len() / n;
-        solve_in_place(ss, l, perm_fwd, chunk, k, Par::Seq)
-    });
-}
-
 /// Solves P A Pᵀ = L Lᵀ for the `ncols` right-hand sides in `rhs`
 /// (column-major n × ncols, the caller's numbering), in place:
 /// x = Pᵀ L⁻ᵀ L⁻¹ P b, one supernode after the other (forward, then
-/// backward), with `par` inside the dense kernels. `perm_fwd[new] = old`.
+/// backward). `perm_fwd[new] = old`. Several right-hand sides are split
+/// between the threads of `par`, each group solved on one thread with
+/// sequential kernels (every column's arithmetic is independent of the
+/// others, so the split only changes which thread reads the factor); a
+/// single one uses `par` inside the large supernodes' kernels.
 pub(crate) fn solve_in_place(
     ss: &dyn Layout,
     l: &[f64],
@@ -112,6 +90,14 @@ pub(crate) fn solve_in_place(
 ) {
     let n = ss.n();
     assert_eq!(rhs.len(), n * ncols);
+    let threads = par.degree().min(ncols);
+    if threads > 1 && n > 0 {
+        use rayon::prelude::*;
+        let per = ncols.div_ceil(threads);
+        rhs.par_chunks_mut(n * per)
+            .for_each(|chunk| solve_in_place(ss, l, perm_fwd, chunk, chunk.len() / n, Par::Seq));
+        return;
+    }
     let mut x = vec![0.0; n * ncols];
     for c in 0..ncols {
         let (xc, bc) = (&mut x[c * n..(c + 1) * n], &rhs[c * n..(c + 1) * n]);
@@ -267,7 +253,7 @@ pub(crate) fn forward_gram(
         }
     }
     // The columns are independent: split them between the threads, each
-    // group's forward solve on one thread (as in `solve_columns`).
+    // group's forward solve on one thread (as in `solve_in_place`).
     let threads = par.degree().clamp(1, m);
     let per = m.div_ceil(threads);
     let forward = |xc: &mut [f64], kpar: Par| {

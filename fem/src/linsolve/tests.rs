@@ -397,7 +397,7 @@ fn inverse_gram_is_bt_ainv_b() {
 }
 
 /// Goal: several right-hand sides split between the threads
-/// ([`super::solve::solve_columns`]) give each column the solution it
+/// (`super::solve::solve_in_place`) give each column the solution it
 /// gets alone, on both structures, and solve the system. Tolerances:
 /// 1e-13 between the split and the single solves (the same factor and
 /// backward-stable triangular solves that differ only in the order of
