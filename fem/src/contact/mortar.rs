@@ -256,13 +256,17 @@ impl MortarOperator {
         // and the master only), then accumulated in face order, so that
         // the sums are those of a sequential loop.
         use rayon::prelude::*;
-        let faces: Vec<FacePoints> = slave
+        let faces: Vec<(FacePoints, FaceSums)> = slave
             .members
             .par_iter()
-            .map(|&f| slave_face_points(ctx, &master, f))
+            .map(|&f| {
+                let fp = slave_face_points(ctx, &master, f);
+                let sums = FaceSums::new(mesh.face(f).len(), &fp.points);
+                (fp, sums)
+            })
             .collect();
         let mut acc: BTreeMap<usize, Acc> = BTreeMap::new();
-        for (&f, fp) in slave.members.iter().zip(&faces) {
+        for (&f, (fp, sums)) in slave.members.iter().zip(&faces) {
             self.slave_points += fp.slave_points;
             self.segments += fp.segments;
             self.paired_points += fp.points.len();
@@ -273,7 +277,7 @@ impl MortarOperator {
                 3.0 * crate::element::volume(mesh.cell_kind, &xc[..mesh.cell_kind.nodes()])
                     / fp.area
             };
-            accumulate(mesh, &mut acc, f, depth, &fp.points);
+            accumulate(mesh, &mut acc, f, depth, sums);
         }
         drop(faces);
         if self.paired_points == paired_before {
@@ -367,16 +371,79 @@ fn paired_point(xi: [f64; 2], da: f64, xs: [f64; 3], k: usize, mp: &MasterPoint)
     }
 }
 
-/// Adds the paired points of slave face `f` to the rows of its corners:
+/// Per node and direction (up to 6 nodes of a face), m².
+type NodeSums = [[f64; 3]; 6];
+
+/// One slave face's integrals per corner c (its hat function ψ_c), summed
+/// over its paired points before they join the rows (so the rows see a
+/// few sums per face instead of every point):
+/// ∫ψ_c (x_s − x_m)·n_m, ∫ψ_c, ∫ψ_c n_m, ∫ψ_c N_a^s n_m per slave node a
+/// and ∫ψ_c N_b^m n_m per master face and node b.
+struct FaceSums {
+    /// m³.
+    g0: [f64; 3],
+    /// m².
+    area: [f64; 3],
+    /// m².
+    n_area: [[f64; 3]; 3],
+    slave: [NodeSums; 3],
+    /// Per master face met (in order of first meeting).
+    master: Vec<(usize, [NodeSums; 3])>,
+}
+
+impl FaceSums {
+    fn new(k: usize, points: &[PairedPoint]) -> Self {
+        let mut s = FaceSums {
+            g0: [0.0; 3],
+            area: [0.0; 3],
+            n_area: [[0.0; 3]; 3],
+            slave: [[[0.0; 3]; 6]; 3],
+            master: Vec::new(),
+        };
+        for q in points {
+            let nm = q.normal;
+            let m = q.master.as_ref().map(|ms| {
+                match s.master.iter().position(|(face, _)| *face == ms.face) {
+                    Some(i) => i,
+                    None => {
+                        s.master.push((ms.face, [[[0.0; 3]; 6]; 3]));
+                        s.master.len() - 1
+                    }
+                }
+            });
+            for c in 0..3 {
+                let wj = q.psi[c] * q.da;
+                if wj == 0.0 {
+                    continue;
+                }
+                s.g0[c] += wj * dot(q.dx, nm);
+                s.area[c] += wj;
+                for d in 0..3 {
+                    s.n_area[c][d] += wj * nm[d];
+                }
+                for a in 0..k {
+                    for d in 0..3 {
+                        s.slave[c][a][d] += wj * q.slave_shape[a] * nm[d];
+                    }
+                }
+                if let (Some(i), Some(ms)) = (m, &q.master) {
+                    let mc = &mut s.master[i].1[c];
+                    for (b, row) in mc.iter_mut().enumerate() {
+                        for d in 0..3 {
+                            row[d] += wj * ms.shape[b] * nm[d];
+                        }
+                    }
+                }
+            }
+        }
+        s
+    }
+}
+
+/// Adds the integrals of slave face `f` to the rows of its corners:
 /// G_j += ∫ψ_j (N_a^s − N_b^m) n_m, g̃0_j, A_j, ∫ψ_j n_m; `depth` (m) is
 /// the depth of the cell under the face.
-fn accumulate(
-    mesh: &Mesh,
-    acc: &mut BTreeMap<usize, Acc>,
-    f: usize,
-    depth: f64,
-    points: &[PairedPoint],
-) {
+fn accumulate(mesh: &Mesh, acc: &mut BTreeMap<usize, Acc>, f: usize, depth: f64, s: &FaceSums) {
     let nodes = mesh.face(f);
     for (c, &nj) in nodes[..3].iter().enumerate() {
         let e = acc.entry(nj).or_insert_with(|| Acc {
@@ -387,27 +454,23 @@ fn accumulate(
             depth: f64::INFINITY,
         });
         e.depth = e.depth.min(depth);
-        for q in points {
-            let wj = q.psi[c] * q.da;
-            if wj == 0.0 {
-                continue;
-            }
-            let nm = q.normal;
-            e.g0 += wj * dot(q.dx, nm);
-            e.area += wj;
+        if s.area[c] == 0.0 {
+            continue;
+        }
+        e.g0 += s.g0[c];
+        e.area += s.area[c];
+        for d in 0..3 {
+            e.n_area[d] += s.n_area[c][d];
+        }
+        for (a, &na) in nodes.iter().enumerate() {
             for d in 0..3 {
-                e.n_area[d] += wj * nm[d];
+                *e.coef.entry(3 * na + d).or_insert(0.0) += s.slave[c][a][d];
             }
-            for (a, &na) in nodes.iter().enumerate() {
+        }
+        for (face, m) in &s.master {
+            for (b, &nb) in mesh.face(*face).iter().enumerate() {
                 for d in 0..3 {
-                    *e.coef.entry(3 * na + d).or_insert(0.0) += wj * q.slave_shape[a] * nm[d];
-                }
-            }
-            if let Some(ms) = &q.master {
-                for (b, &nb) in mesh.face(ms.face).iter().enumerate() {
-                    for d in 0..3 {
-                        *e.coef.entry(3 * nb + d).or_insert(0.0) -= wj * ms.shape[b] * nm[d];
-                    }
+                    *e.coef.entry(3 * nb + d).or_insert(0.0) -= m[c][b][d];
                 }
             }
         }

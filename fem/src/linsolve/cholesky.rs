@@ -30,6 +30,7 @@ use faer::sparse::{FaerError, SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
 use super::ordering::{node_metis_perm, NodeGraph, Ordering};
+use super::partial::{self, ForwardColumns};
 use super::solve;
 use super::symbolic::{Layout, Supernodal, NODE_RELAX};
 use super::tree::{self, NumericProfile, TreePlan};
@@ -473,12 +474,10 @@ impl SparseCholesky {
     /// Bᵀ A⁻¹ B for the sparse columns `cols` of B (each a list of
     /// (equation, value) in the caller's numbering): m×m, column-major.
     ///
-    /// On the supernodal factor this is Wᵀ W with W = L⁻¹ P B from one
-    /// forward solve of all m columns together that visits only the
-    /// supernodes on the union of the elimination-tree paths from B's
-    /// nonzeros to the root (at most half a full solve per column; W is
-    /// stored on those supernodes' rows only, 8·rows·m bytes). On faer's
-    /// simplicial factor (small systems) it solves the columns in full.
+    /// On the supernodal factor this is Wᵀ W with W = L⁻¹ P B from the
+    /// pruned forward solve of [`Self::forward_columns`] (at most half a
+    /// full solve per column). On faer's simplicial factor (small systems)
+    /// it solves the columns in full.
     ///
     /// # Panics
     /// Before a successful factorisation, or with an equation out of range.
@@ -489,12 +488,8 @@ impl SparseCholesky {
         if m == 0 {
             return Vec::new();
         }
-        if let Some(l) = layout(&self.structure) {
-            let inv = match &self.structure {
-                Structure::Nodes(s) => Some(&s.perm_inv[..]),
-                Structure::Faer(f) => f.perm().map(|p| p.arrays().1),
-            };
-            return solve::forward_gram(l, &self.l_values, inv, cols, self.par);
+        if let Some(w) = self.forward_columns(cols) {
+            return self.gram(&w);
         }
         let mut x = vec![0.0; n * m];
         for (q, col) in cols.iter().enumerate() {
@@ -510,6 +505,76 @@ impl SparseCholesky {
             }
         }
         s
+    }
+
+    /// W = L⁻¹ P B for the sparse columns `cols` of B (caller's
+    /// numbering), on the rows of their elimination-tree paths only
+    /// (`partial`); None on faer's simplicial factor, which has no
+    /// supernodes to prune.
+    ///
+    /// # Panics
+    /// Before a successful factorisation, or with an equation out of range.
+    pub fn forward_columns(&self, cols: &[Vec<(usize, f64)>]) -> Option<ForwardColumns> {
+        assert!(self.factored, "forward_columns before a factorisation");
+        let l = layout(&self.structure)?;
+        let inv = match &self.structure {
+            Structure::Nodes(s) => Some(&s.perm_inv[..]),
+            Structure::Faer(f) => f.perm().map(|p| p.arrays().1),
+        };
+        Some(partial::forward_columns(
+            l,
+            &self.l_values,
+            inv,
+            cols,
+            self.par,
+        ))
+    }
+
+    /// S = Wᵀ W of kept forward columns (m × m, column-major, their
+    /// columns' order), with this factor's threads.
+    pub fn gram(&self, w: &ForwardColumns) -> Vec<f64> {
+        w.gram(self.par)
+    }
+
+    /// The forward sweep y = L⁻¹ P b of the `ncols` right-hand sides in
+    /// `rhs` (caller's numbering in, pivot order out), in place: with
+    /// [`ForwardColumns::dot`], Bᵀ A⁻¹ b = Wᵀ y without the backward
+    /// sweep. False (and `rhs` untouched) on faer's simplicial factor.
+    ///
+    /// # Panics
+    /// Before a successful factorisation.
+    pub fn forward_in_place(&self, rhs: &mut [f64], ncols: usize) -> bool {
+        self.sweep(rhs, ncols, solve::Sweeps::Forward)
+    }
+
+    /// The backward sweep x = Pᵀ L⁻ᵀ y of the `ncols` columns in `rhs`
+    /// (pivot order in, caller's numbering out), in place: it finishes
+    /// the solve that [`Self::forward_in_place`] began. False (and `rhs`
+    /// untouched) on faer's simplicial factor.
+    ///
+    /// # Panics
+    /// Before a successful factorisation.
+    pub fn backward_in_place(&self, rhs: &mut [f64], ncols: usize) -> bool {
+        self.sweep(rhs, ncols, solve::Sweeps::Backward)
+    }
+
+    fn sweep(&self, rhs: &mut [f64], ncols: usize, sweeps: solve::Sweeps) -> bool {
+        assert!(self.factored, "solve before a successful factorisation");
+        let n = self.pattern.n;
+        assert_eq!(rhs.len(), n * ncols);
+        let Some(l) = layout(&self.structure) else {
+            return false;
+        };
+        let identity: Vec<usize>;
+        let perm = match self.perm_fwd() {
+            Some(p) => p,
+            None => {
+                identity = (0..n).collect();
+                &identity
+            }
+        };
+        solve::sweep_in_place(l, &self.l_values, perm, rhs, ncols, sweeps, self.par);
+        true
     }
 
     /// Frees the f64 factor (its values) and marks the system not

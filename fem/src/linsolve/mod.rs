@@ -11,14 +11,17 @@
 //! - `tree`: the tree-parallel numeric loop (independent subtrees
 //!   concurrently; the default, faer's loop an option);
 //! - `solve`: the supernodal triangular solves (several right-hand sides
-//!   split between the threads), the pruned forward solve of the contact
-//!   condensation and the trailing block.
+//!   split between the threads; the forward and backward sweeps also
+//!   apart) and the trailing block.
+//! - `partial`: the pruned forward solve W = L⁻¹ P B of sparse columns
+//!   ([`ForwardColumns`]), kept for the contact condensation.
 //! - [`dense`]: dense LU with a condition estimate, triangular solves,
 //!   Gram products and the dense-product ceiling [`gemm_rate`].
 
 pub mod cholesky;
 pub mod dense;
 pub mod ordering;
+mod partial;
 mod solve;
 mod symbolic;
 mod tree;
@@ -29,6 +32,7 @@ pub use cholesky::{
 };
 pub use dense::{gemm_rate, gram, lower_solve, singular_rcond, DenseLu};
 pub use ordering::{metis_order, node_metis_perm, Ordering};
+pub use partial::ForwardColumns;
 pub use tree::NumericProfile;
 
 #[cfg(test)]

@@ -12,7 +12,11 @@ use faer::{Accum, MatMut, MatRef, Par};
 use super::symbolic::Layout;
 
 /// The diagonal block (w×w) and the rows below it of supernode s.
-fn blocks<'a>(ss: &dyn Layout, l: &'a [f64], s: usize) -> (MatRef<'a, f64>, MatRef<'a, f64>) {
+pub(super) fn blocks<'a>(
+    ss: &dyn Layout,
+    l: &'a [f64],
+    s: usize,
+) -> (MatRef<'a, f64>, MatRef<'a, f64>) {
     let (b, e) = (ss.begin()[s], ss.end()[s]);
     let w = e - b;
     let below = ss.row_ptr()[s + 1] - ss.row_ptr()[s];
@@ -23,16 +27,16 @@ fn blocks<'a>(ss: &dyn Layout, l: &'a [f64], s: usize) -> (MatRef<'a, f64>, MatR
 
 /// The rows of x (column-major, leading dimension `ld`, `ncols` columns)
 /// that one supernode's forward step works on: its own from `row`.
-struct Step<'a> {
-    x: &'a mut [f64],
-    ld: usize,
-    ncols: usize,
-    row: usize,
+pub(super) struct Step<'a> {
+    pub(super) x: &'a mut [f64],
+    pub(super) ld: usize,
+    pub(super) ncols: usize,
+    pub(super) row: usize,
 }
 
 /// One supernode's forward step: x_s ← L_ss⁻¹ x_s on its own rows, then
 /// x[target(r)] −= (L_bs x_s)_r for every row r of its pattern `pat`.
-fn forward_step(
+pub(super) fn forward_step(
     (top, bot): (MatRef<'_, f64>, MatRef<'_, f64>),
     st: Step<'_>,
     pat: &[usize],
@@ -64,7 +68,7 @@ fn forward_step(
 const PARALLEL_STEP_WORK: usize = 1 << 20;
 
 /// The dense kernels' parallelism for one supernode's step.
-fn step_par(w: usize, below: usize, ncols: usize, par: Par) -> Par {
+pub(super) fn step_par(w: usize, below: usize, ncols: usize, par: Par) -> Par {
     if w * (w + below) * ncols > PARALLEL_STEP_WORK {
         par
     } else {
@@ -72,45 +76,39 @@ fn step_par(w: usize, below: usize, ncols: usize, par: Par) -> Par {
     }
 }
 
-/// Solves P A Pᵀ = L Lᵀ for the `ncols` right-hand sides in `rhs`
-/// (column-major n × ncols, the caller's numbering), in place:
-/// x = Pᵀ L⁻ᵀ L⁻¹ P b, one supernode after the other (forward, then
-/// backward). `perm_fwd[new] = old`. Several right-hand sides are split
-/// between the threads of `par`, each group solved on one thread with
-/// sequential kernels (every column's arithmetic is independent of the
-/// others, so the split only changes which thread reads the factor); a
-/// single one uses `par` inside the large supernodes' kernels.
-pub(crate) fn solve_in_place(
-    ss: &dyn Layout,
-    l: &[f64],
-    perm_fwd: &[usize],
-    rhs: &mut [f64],
+/// Runs `f` on the columns of `x` (column-major, `n` rows, `ncols`
+/// columns) split between the threads of `par`, each group on one thread
+/// with sequential kernels (every column's arithmetic is independent of
+/// the others, so the split only changes which thread reads the factor);
+/// a single column, or one thread, runs `f` once with `par`.
+fn split_columns(
+    x: &mut [f64],
+    n: usize,
     ncols: usize,
     par: Par,
+    f: &(dyn Fn(&mut [f64], usize, Par) + Sync),
 ) {
-    let n = ss.n();
-    assert_eq!(rhs.len(), n * ncols);
     let threads = par.degree().min(ncols);
     if threads > 1 && n > 0 {
         use rayon::prelude::*;
         let per = ncols.div_ceil(threads);
-        rhs.par_chunks_mut(n * per)
-            .for_each(|chunk| solve_in_place(ss, l, perm_fwd, chunk, chunk.len() / n, Par::Seq));
-        return;
+        x.par_chunks_mut(n * per)
+            .for_each(|chunk| f(chunk, chunk.len() / n, Par::Seq));
+    } else {
+        f(x, ncols, par);
     }
-    let mut x = vec![0.0; n * ncols];
-    for c in 0..ncols {
-        let (xc, bc) = (&mut x[c * n..(c + 1) * n], &rhs[c * n..(c + 1) * n]);
-        for (xi, &old) in xc.iter_mut().zip(perm_fwd) {
-            *xi = bc[old];
-        }
-    }
+}
+
+/// x ← L⁻¹ x for `ncols` columns in pivot order, one supernode after the
+/// other.
+fn forward_sweep(ss: &dyn Layout, l: &[f64], x: &mut [f64], ncols: usize, par: Par) {
+    let n = ss.n();
     let mut tmp = Vec::new();
     for s in 0..ss.n_super() {
         let b = ss.begin()[s];
         let pat = &ss.rows()[ss.row_ptr()[s]..ss.row_ptr()[s + 1]];
         let step = Step {
-            x: &mut x,
+            x: &mut *x,
             ld: n,
             ncols,
             row: b,
@@ -118,6 +116,13 @@ pub(crate) fn solve_in_place(
         let p_s = step_par(ss.end()[s] - b, pat.len(), ncols, par);
         forward_step(blocks(ss, l, s), step, pat, |r| r, &mut tmp, p_s);
     }
+}
+
+/// x ← L⁻ᵀ x for `ncols` columns in pivot order, from the last supernode
+/// to the first.
+fn backward_sweep(ss: &dyn Layout, l: &[f64], x: &mut [f64], ncols: usize, par: Par) {
+    let n = ss.n();
+    let mut tmp = Vec::new();
     for s in (0..ss.n_super()).rev() {
         let (b, e) = (ss.begin()[s], ss.end()[s]);
         let pat = &ss.rows()[ss.row_ptr()[s]..ss.row_ptr()[s + 1]];
@@ -130,7 +135,7 @@ pub(crate) fn solve_in_place(
                 *t = xc[r];
             }
         }
-        let mut xm = MatMut::from_column_major_slice_mut(&mut x, n, ncols);
+        let mut xm = MatMut::from_column_major_slice_mut(&mut *x, n, ncols);
         let mut xs = xm.rb_mut().subrows_mut(b, e - b);
         let p_s = step_par(e - b, p, ncols, par);
         if p > 0 {
@@ -139,12 +144,75 @@ pub(crate) fn solve_in_place(
         }
         solve_upper_triangular_in_place(top.transpose(), xs, p_s);
     }
-    for c in 0..ncols {
-        let (xc, bc) = (&x[c * n..(c + 1) * n], &mut rhs[c * n..(c + 1) * n]);
-        for (&xi, &old) in xc.iter().zip(perm_fwd) {
-            bc[old] = xi;
+}
+
+/// Which triangular sweeps [`sweep_in_place`] does.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub(crate) enum Sweeps {
+    /// b (caller's numbering) → x = Pᵀ L⁻ᵀ L⁻¹ P b (caller's numbering).
+    Both,
+    /// b (caller's numbering) → y = L⁻¹ P b (pivot order).
+    Forward,
+    /// y (pivot order) → x = Pᵀ L⁻ᵀ y (caller's numbering).
+    Backward,
+}
+
+/// The sweeps of P A Pᵀ = L Lᵀ for the `ncols` right-hand sides in `rhs`
+/// (column-major n × ncols), in place; `perm_fwd[new] = old`. Several
+/// right-hand sides are split between the threads of `par`
+/// ([`split_columns`]); a single one uses `par` inside the large
+/// supernodes' kernels.
+pub(crate) fn sweep_in_place(
+    ss: &dyn Layout,
+    l: &[f64],
+    perm_fwd: &[usize],
+    rhs: &mut [f64],
+    ncols: usize,
+    sweeps: Sweeps,
+    par: Par,
+) {
+    let n = ss.n();
+    assert_eq!(rhs.len(), n * ncols);
+    let run = |chunk: &mut [f64], k: usize, p: Par| {
+        let mut x = vec![0.0; n * k];
+        if sweeps == Sweeps::Backward {
+            x.copy_from_slice(chunk);
+        } else {
+            for c in 0..k {
+                let (xc, bc) = (&mut x[c * n..(c + 1) * n], &chunk[c * n..(c + 1) * n]);
+                for (xi, &old) in xc.iter_mut().zip(perm_fwd) {
+                    *xi = bc[old];
+                }
+            }
+            forward_sweep(ss, l, &mut x, k, p);
         }
-    }
+        if sweeps == Sweeps::Forward {
+            chunk.copy_from_slice(&x);
+            return;
+        }
+        backward_sweep(ss, l, &mut x, k, p);
+        for c in 0..k {
+            let (xc, bc) = (&x[c * n..(c + 1) * n], &mut chunk[c * n..(c + 1) * n]);
+            for (&xi, &old) in xc.iter().zip(perm_fwd) {
+                bc[old] = xi;
+            }
+        }
+    };
+    split_columns(rhs, n, ncols, par, &run);
+}
+
+/// Solves P A Pᵀ = L Lᵀ for the `ncols` right-hand sides in `rhs`
+/// (the caller's numbering), in place: x = Pᵀ L⁻ᵀ L⁻¹ P b
+/// ([`sweep_in_place`] with both sweeps).
+pub(crate) fn solve_in_place(
+    ss: &dyn Layout,
+    l: &[f64],
+    perm_fwd: &[usize],
+    rhs: &mut [f64],
+    ncols: usize,
+    par: Par,
+) {
+    sweep_in_place(ss, l, perm_fwd, rhs, ncols, Sweeps::Both, par);
 }
 
 /// The trailing m×m diagonal block of the factor (its last m pivots),
@@ -195,93 +263,4 @@ pub(crate) fn count(ss: &dyn Layout) -> (usize, f64) {
         }
     }
     (nnz, flops)
-}
-
-/// S = Wᵀ W with W = L⁻¹ P B, for the sparse columns `cols` of B
-/// (each a list of (equation in the caller's numbering, value)); with
-/// P A Pᵀ = L Lᵀ this is Bᵀ A⁻¹ B, m×m column-major. `perm_inv[old] = new`.
-///
-/// Only the forward solve is needed, and it is pruned: column j of W is
-/// zero outside the elimination-tree ancestors of the supernodes that hold
-/// B's nonzeros (Gilbert 1994, "Predicting structure in sparse matrix
-/// computations", SIAM J. Matrix Anal. Appl. 15:62), so the supernodes
-/// off those paths are skipped and W is stored on the marked supernodes'
-/// rows only. The supernodal etree: the parent of a supernode is the one
-/// holding the first row below it.
-pub(crate) fn forward_gram(
-    ss: &dyn Layout,
-    l: &[f64],
-    perm_inv: Option<&[usize]>,
-    cols: &[Vec<(usize, f64)>],
-    par: Par,
-) -> Vec<f64> {
-    let (n, ns, m) = (ss.n(), ss.n_super(), cols.len());
-    let (begin, end, row_ptr, rows) = (ss.begin(), ss.end(), ss.row_ptr(), ss.rows());
-    let mut super_of = vec![0u32; n];
-    for s in 0..ns {
-        super_of[begin[s]..end[s]].fill(s as u32);
-    }
-    let parent = |s: usize| -> Option<usize> {
-        (row_ptr[s + 1] > row_ptr[s]).then(|| super_of[rows[row_ptr[s]]] as usize)
-    };
-    let new_of = |old: usize| perm_inv.map_or(old, |p| p[old]);
-    // Mark the ancestors of every supernode holding a nonzero of B.
-    let mut marked = vec![false; ns];
-    for &(i, _) in cols.iter().flatten() {
-        let mut s = Some(super_of[new_of(i)] as usize);
-        while let Some(t) = s.filter(|&t| !marked[t]) {
-            marked[t] = true;
-            s = parent(t);
-        }
-    }
-    // Rows of W kept: the marked supernodes' columns, compactly.
-    const NONE: usize = usize::MAX;
-    let mut offset = vec![NONE; ns];
-    let mut r_total = 0;
-    for s in (0..ns).filter(|&s| marked[s]) {
-        offset[s] = r_total;
-        r_total += end[s] - begin[s];
-    }
-    let compact = |r: usize| {
-        let s = super_of[r] as usize;
-        offset[s] + (r - begin[s])
-    };
-    let mut x = vec![0.0; r_total * m];
-    for (q, col) in cols.iter().enumerate() {
-        for &(i, v) in col {
-            x[q * r_total + compact(new_of(i))] += v;
-        }
-    }
-    // The columns are independent: split them between the threads, each
-    // group's forward solve on one thread (as in `solve_in_place`).
-    let threads = par.degree().clamp(1, m);
-    let per = m.div_ceil(threads);
-    let forward = |xc: &mut [f64], kpar: Par| {
-        let k = xc.len() / r_total;
-        let mut tmp = Vec::new();
-        for s in (0..ns).filter(|&s| marked[s]) {
-            let w = end[s] - begin[s];
-            let pat = &rows[row_ptr[s]..row_ptr[s + 1]];
-            let step = Step {
-                x: &mut *xc,
-                ld: r_total,
-                ncols: k,
-                row: offset[s],
-            };
-            let p_s = step_par(w, pat.len(), k, kpar);
-            forward_step(blocks(ss, l, s), step, pat, compact, &mut tmp, p_s);
-        }
-    };
-    if threads > 1 && r_total > 0 {
-        use rayon::prelude::*;
-        x.par_chunks_mut(r_total * per)
-            .for_each(|xc| forward(xc, Par::Seq));
-    } else if r_total > 0 {
-        forward(&mut x, par);
-    }
-    let mut s_mat = vec![0.0; m * m];
-    let w_all = MatRef::from_column_major_slice(&x, r_total, m);
-    let out = MatMut::from_column_major_slice_mut(&mut s_mat, m, m);
-    matmul(out, Accum::Replace, w_all.transpose(), w_all, 1.0, par);
-    s_mat
 }

@@ -451,3 +451,68 @@ fn split_columns_solve_like_single_columns() {
         }
     });
 }
+
+/// Goal: the kept forward columns W = L⁻¹ P B (`ForwardColumns`) of
+/// enough sparse columns to make several groups (so that both the
+/// per-group paths and the shared top of `super::partial` run, on two
+/// threads) give, on both structures and against full solves of the same
+/// factor: Bᵀ A⁻¹ B = Wᵀ W; Bᵀ A⁻¹ b = Wᵀ y with y from the forward sweep;
+/// and A⁻¹ (b + B z) from the backward sweep of y + W z. Tolerance 1e-12
+/// relative, as for `inverse_gram_is_bt_ainv_b`: the same factor, sums
+/// taken in another order, κ ≤ 210 (`grid3`).
+#[test]
+fn forward_columns_and_sweeps_are_partial_solves() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let (pat, vals, node_of) = grid3(11, 10, 9);
+        let n = pat.n;
+        let cols: Vec<Vec<(usize, f64)>> = (0..45)
+            .map(|k| {
+                let i = (k * 97) % n;
+                vec![(i, 1.0), ((i + 3) % n, -0.5)]
+            })
+            .collect();
+        let b: Vec<f64> = (0..n).map(|i| ((i * 7) as f64).sin()).collect();
+        for numeric in [Numeric::Faer, Numeric::TreeParallel] {
+            let opts = AnalysisOptions {
+                ordering: Ordering::Metis,
+                numeric,
+                ..Default::default()
+            };
+            let mut ch = SparseCholesky::analyse(pat.clone(), &node_of, &opts).unwrap();
+            ch.factorize(&vals).unwrap();
+            let w = ch.forward_columns(&cols).expect("a supernodal factor");
+            assert_eq!(w.n_cols(), cols.len());
+            let d = rel_diff(&ch.gram(&w), &gram_by_solves(&ch, n, &cols));
+            assert!(d < 1e-12, "{numeric:?} gram: {d:e}");
+            let mut y = b.clone();
+            assert!(ch.forward_in_place(&mut y, 1));
+            let mut v = b.clone();
+            ch.solve_in_place(&mut v, 1);
+            let bv: Vec<f64> = cols
+                .iter()
+                .map(|c| c.iter().map(|&(i, x)| x * v[i]).sum())
+                .collect();
+            let d = rel_diff(&w.dot(&y), &bv);
+            assert!(d < 1e-12, "{numeric:?} Bᵀ A⁻¹ b: {d:e}");
+            let z: Vec<(usize, f64)> = (0..cols.len())
+                .map(|q| (q, 0.1 * (q as f64 + 1.0)))
+                .collect();
+            let mut x = y.clone();
+            w.add_to(&z, &mut x);
+            assert!(ch.backward_in_place(&mut x, 1));
+            let mut want = b.clone();
+            for &(q, zq) in &z {
+                for &(i, c) in &cols[q] {
+                    want[i] += c * zq;
+                }
+            }
+            ch.solve_in_place(&mut want, 1);
+            let d = rel_diff(&x, &want);
+            assert!(d < 1e-12, "{numeric:?} A⁻¹ (b + B z): {d:e}");
+        }
+    });
+}

@@ -1,0 +1,242 @@
+//! The pruned forward solve W = L⁻¹ P B of sparse columns B, kept for
+//! the contact condensation: S = Bᵀ A⁻¹ B = Wᵀ W, and, for a right-hand
+//! side b with y = L⁻¹ P b, Bᵀ A⁻¹ b = Wᵀ y, so that a load needs one
+//! forward and one backward sweep.
+//!
+//! Column j of W is zero outside the elimination-tree ancestors of the
+//! supernodes that hold column j of B (Gilbert 1994, "Predicting
+//! structure in sparse matrix computations", SIAM J. Matrix Anal. Appl.
+//! 15:62). W is stored on the rows of the union of all columns' paths
+//! only. The columns are sorted by their first supernode (the factor is
+//! postordered, so neighbours share subtrees) and solved in groups of
+//! [`GROUP`], each group on one thread and visiting only its own columns'
+//! paths; the supernodes on the paths of at least half of the groups (the
+//! top separators, which nearly every column crosses) are then solved for
+//! all columns together, with wider kernels. Skipping a supernode whose
+//! rows are zero in a group changes no value.
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
+
+use super::solve::{blocks, forward_step, step_par, Step};
+use super::symbolic::Layout;
+
+/// Columns solved together below the top separators. Measured on the
+/// default scene's 285 candidate rows (pair-quarter TET10, 212,625
+/// DOFs; flop counts of the forward steps): the union of all paths costs
+/// 3.7e10 flops, groups of 16 1.8e10, groups of 32 2.2e10, each column on
+/// its own path 1.4e10. Smaller groups skip more but run narrower dense
+/// kernels; 8, 16 and 32 took alike within the machine's noise.
+const GROUP: usize = 16;
+
+/// The supernodal elimination tree of a layout: the supernode of every
+/// pivot; the parent of a supernode is the one holding its first row
+/// below the diagonal block.
+struct Etree<'a> {
+    ss: &'a dyn Layout,
+    super_of: Vec<u32>,
+}
+
+impl<'a> Etree<'a> {
+    fn new(ss: &'a dyn Layout) -> Self {
+        let mut super_of = vec![0u32; ss.n()];
+        for s in 0..ss.n_super() {
+            super_of[ss.begin()[s]..ss.end()[s]].fill(s as u32);
+        }
+        Etree { ss, super_of }
+    }
+
+    fn parent(&self, s: usize) -> Option<usize> {
+        let (rp, rows) = (self.ss.row_ptr(), self.ss.rows());
+        (rp[s + 1] > rp[s]).then(|| self.super_of[rows[rp[s]]] as usize)
+    }
+
+    /// Marks the supernodes on the path from pivot `r`'s to the root.
+    fn mark_path(&self, r: usize, marked: &mut [bool]) {
+        let mut s = Some(self.super_of[r] as usize);
+        while let Some(t) = s.filter(|&t| !marked[t]) {
+            marked[t] = true;
+            s = self.parent(t);
+        }
+    }
+}
+
+/// W = L⁻¹ P B for sparse columns B, on the rows of its paths.
+#[derive(Clone, Debug)]
+pub struct ForwardColumns {
+    /// rows.len() × m, column-major, in the sorted column order.
+    w: Vec<f64>,
+    /// The pivot of each stored row.
+    rows: Vec<usize>,
+    /// Stored column of each of the caller's columns.
+    pos: Vec<usize>,
+}
+
+impl ForwardColumns {
+    /// Number of columns.
+    pub fn n_cols(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        8 * self.w.len() + 8 * (self.rows.len() + self.pos.len())
+    }
+
+    /// S = Wᵀ W (m × m, column-major, the caller's column order).
+    pub(crate) fn gram(&self, par: Par) -> Vec<f64> {
+        let (r, m) = (self.rows.len(), self.pos.len());
+        let mut sorted = vec![0.0; m * m];
+        if r > 0 && m > 0 {
+            let w = MatRef::from_column_major_slice(&self.w, r, m);
+            let out = MatMut::from_column_major_slice_mut(&mut sorted, m, m);
+            matmul(out, Accum::Replace, w.transpose(), w, 1.0, par);
+        }
+        let mut s = vec![0.0; m * m];
+        for (qb, &b) in self.pos.iter().enumerate() {
+            for (qa, &a) in self.pos.iter().enumerate() {
+                s[qb * m + qa] = sorted[b * m + a];
+            }
+        }
+        s
+    }
+
+    /// W_qᵀ y for every column q (caller's order), with y in pivot order
+    /// (the output of a forward sweep).
+    pub fn dot(&self, y: &[f64]) -> Vec<f64> {
+        let r = self.rows.len();
+        let yr: Vec<f64> = self.rows.iter().map(|&i| y[i]).collect();
+        self.pos
+            .iter()
+            .map(|&c| {
+                let col = &self.w[c * r..(c + 1) * r];
+                col.iter().zip(&yr).map(|(a, b)| a * b).sum()
+            })
+            .collect()
+    }
+
+    /// y += Σ_q z_q W_q for (column q in the caller's order, z_q) pairs,
+    /// with y in pivot order.
+    pub fn add_to(&self, terms: &[(usize, f64)], y: &mut [f64]) {
+        let r = self.rows.len();
+        let mut acc = vec![0.0; r];
+        for &(q, z) in terms {
+            let col = &self.w[self.pos[q] * r..(self.pos[q] + 1) * r];
+            acc.iter_mut().zip(col).for_each(|(a, w)| *a += z * w);
+        }
+        for (&i, a) in self.rows.iter().zip(acc) {
+            y[i] += a;
+        }
+    }
+}
+
+/// W = L⁻¹ P B for the sparse columns `cols` of B (each a list of
+/// (equation in the caller's numbering, value)); `perm_inv[old] = new`.
+pub(crate) fn forward_columns(
+    ss: &dyn Layout,
+    l: &[f64],
+    perm_inv: Option<&[usize]>,
+    cols: &[Vec<(usize, f64)>],
+    par: Par,
+) -> ForwardColumns {
+    let (ns, m) = (ss.n_super(), cols.len());
+    if m == 0 {
+        return ForwardColumns {
+            w: Vec::new(),
+            rows: Vec::new(),
+            pos: Vec::new(),
+        };
+    }
+    let (begin, end) = (ss.begin(), ss.end());
+    let tree = Etree::new(ss);
+    let new_of = |old: usize| perm_inv.map_or(old, |p| p[old]);
+    let first = |q: usize| cols[q].iter().map(|&(i, _)| tree.super_of[new_of(i)]).min();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by_key(|&q| first(q));
+    let group_marks: Vec<Vec<bool>> = order
+        .chunks(GROUP)
+        .map(|grp| {
+            let mut own = vec![false; ns];
+            for &(i, _) in grp.iter().flat_map(|&q| &cols[q]) {
+                tree.mark_path(new_of(i), &mut own);
+            }
+            own
+        })
+        .collect();
+    let mut count = vec![0usize; ns];
+    for gm in &group_marks {
+        count
+            .iter_mut()
+            .zip(gm)
+            .for_each(|(c, &g)| *c += g as usize);
+    }
+    // Rows of W kept: the marked supernodes' pivots, compactly.
+    const NONE: usize = usize::MAX;
+    let mut offset = vec![NONE; ns];
+    let mut rows = Vec::new();
+    for s in (0..ns).filter(|&s| count[s] > 0) {
+        offset[s] = rows.len();
+        rows.extend(begin[s]..end[s]);
+    }
+    let r_total = rows.len();
+    let mut pos = vec![0; m];
+    for (c, &q) in order.iter().enumerate() {
+        pos[q] = c;
+    }
+    if r_total == 0 {
+        return ForwardColumns {
+            w: Vec::new(),
+            rows,
+            pos,
+        };
+    }
+    let compact = |r: usize| {
+        let s = tree.super_of[r] as usize;
+        offset[s] + (r - begin[s])
+    };
+    let mut w = vec![0.0; r_total * m];
+    for (c, &q) in order.iter().enumerate() {
+        for &(i, v) in &cols[q] {
+            w[c * r_total + compact(new_of(i))] += v;
+        }
+    }
+    let n_groups = group_marks.len();
+    let top: Vec<bool> = count.iter().map(|&c| c > 0 && 2 * c >= n_groups).collect();
+    let forward = |xc: &mut [f64], visit: &dyn Fn(usize) -> bool, kpar: Par| {
+        let k = xc.len() / r_total;
+        let mut tmp = Vec::new();
+        for s in (0..ns).filter(|&s| visit(s)) {
+            let pat = &ss.rows()[ss.row_ptr()[s]..ss.row_ptr()[s + 1]];
+            let step = Step {
+                x: &mut *xc,
+                ld: r_total,
+                ncols: k,
+                row: offset[s],
+            };
+            let p_s = step_par(end[s] - begin[s], pat.len(), k, kpar);
+            forward_step(blocks(ss, l, s), step, pat, compact, &mut tmp, p_s);
+        }
+    };
+    use rayon::prelude::*;
+    let threads = par.degree().clamp(1, n_groups);
+    // Below the top: each group on its own paths.
+    let groups: Vec<(usize, &mut [f64])> = w.chunks_mut(r_total * GROUP).enumerate().collect();
+    let below = |(g, xc): (usize, &mut [f64]), kpar: Par| {
+        let gm = &group_marks[g];
+        forward(xc, &|s| gm[s] && !top[s], kpar)
+    };
+    if threads > 1 {
+        groups.into_par_iter().for_each(|gx| below(gx, Par::Seq));
+    } else {
+        groups.into_iter().for_each(|gx| below(gx, par));
+    }
+    // The top, every column: the columns split between the threads.
+    if threads > 1 {
+        let per = m.div_ceil(threads);
+        w.par_chunks_mut(r_total * per)
+            .for_each(|xc| forward(xc, &|s| top[s], Par::Seq));
+    } else {
+        forward(&mut w, &|s| top[s], par);
+    }
+    ForwardColumns { w, rows, pos }
+}
