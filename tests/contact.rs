@@ -763,6 +763,56 @@ fn batched_loads_equal_loads_one_by_one() {
     assert!((d1 - d2).abs() <= 1e-10 * d1, "{d1} vs {d2}");
 }
 
+/// Goal: with few candidates (only the rows at the smallest initial gap),
+/// the rows outside them that a load closes join with their columns
+/// solved in full, and the answers equal those with every row a candidate:
+/// a load that starts on the one-solve path (W kept, y = L⁻¹ P b) and
+/// needs such a row moves to the path with v = K̂⁻¹ b, and the loads after
+/// it, one by one and batched, stay on that path.
+/// Mesh: pair_quarter_small_tet10 at 1-10 mN (physical), exact enforcement.
+/// Tolerance: the same equations and factor; S_jk of the joining rows
+/// comes from full solves instead of the pruned forward solve, so the
+/// answers differ by round-off amplified by the condition of K̂ and S
+/// (~1e-10 relative on u at most, as in `condensations_agree`).
+#[test]
+fn rows_outside_the_candidates_join_and_agree() {
+    let name = "pair_quarter_small_tet10.msh";
+    let (m, mut all) = quarter(name, false);
+    let few = Candidates {
+        gap_m: Some(0.0),
+        ..Default::default()
+    };
+    let (_, mut s) = quarter_with(name, false, few);
+    assert!(s.candidate_rows().len() < all.candidate_rows().len());
+    let forces = [1e-3, 5e-3, 10e-3];
+    let fs: Vec<Vec<f64>> = forces.iter().map(|f| load(&m, f / 4.0)).collect();
+    let opts = ContactOptions::default();
+    let compare = |u1: &[f64], u2: &[f64], what: &str| {
+        let scale = u1.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
+        let diff = u1
+            .iter()
+            .zip(u2)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0f64, f64::max);
+        println!("{what}: relative difference {:.1e}", diff / scale);
+        assert!(diff <= 1e-10 * scale, "{what}: {diff:.2e} of {scale:.2e}");
+    };
+    for (k, f) in fs.iter().enumerate() {
+        let (u1, r1) = all.solve(f, Enforcement::Exact, opts).unwrap();
+        let (u2, r2) = s.solve(f, Enforcement::Exact, opts).unwrap();
+        compare(&u1, &u2, &format!("one by one, F = {}", forces[k]));
+        assert_eq!(r1.active_points, r2.active_points);
+    }
+    assert!(s.solved_columns() > 0, "rows outside the candidates joined");
+    all.reset_active_set();
+    s.reset_active_set();
+    let many1 = all.solve_many(&fs, Enforcement::Exact, opts).unwrap();
+    let many2 = s.solve_many(&fs, Enforcement::Exact, opts).unwrap();
+    for (k, ((u1, _), (u2, _))) in many1.iter().zip(&many2).enumerate() {
+        compare(u1, u2, &format!("batched, F = {}", forces[k]));
+    }
+}
+
 /// Goal: bad loads in a batch are refused like a single bad load (a
 /// non-finite entry, a vector of the wrong length).
 #[test]

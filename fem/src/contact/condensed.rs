@@ -23,7 +23,7 @@
 
 use super::enforcement::Condensation;
 use crate::error::Result;
-use crate::linsolve::{gram, lower_solve};
+use crate::linsolve::{gram, lower_solve, ForwardColumns};
 use crate::system::ReducedSystem;
 
 /// Columns K̂⁻¹ G_kᵀ of non-candidate rows solved together (multi-RHS
@@ -52,6 +52,9 @@ pub(crate) struct Condensed {
     slot: Vec<usize>,
     /// For each solved row k, S_jk for every row j.
     cols: Vec<Vec<f64>>,
+    /// W = L⁻¹ P G_cᵀ on the candidates (forward-solve condensation on a
+    /// supernodal factor), kept so that a load needs one solve.
+    fwd: Option<ForwardColumns>,
 }
 
 impl Condensed {
@@ -71,11 +74,19 @@ impl Condensed {
             cand_pos[j] = q;
         }
         let n_cand = candidates.len();
+        let mut fwd = None;
         let s_cc = if n_cand == 0 {
             Vec::new()
         } else if how == Condensation::ForwardSolve {
             let cols: Vec<SparseRow> = candidates.iter().map(|&j| rows[j].clone()).collect();
-            sys.solver().inverse_gram(&cols)
+            match sys.solver().forward_columns(&cols) {
+                Some(w) => {
+                    let s = sys.solver().gram(&w);
+                    fwd = Some(w);
+                    s
+                }
+                None => sys.solver().inverse_gram(&cols),
+            }
         } else {
             let last = sys.last_equations();
             let m = last.len();
@@ -102,7 +113,20 @@ impl Condensed {
             n_cand,
             slot: vec![NONE; nrows],
             cols: Vec::new(),
+            fwd,
         }
+    }
+
+    /// The kept W on the candidates, while it describes every tracked row
+    /// (no row outside the candidates has a solved column yet): then a
+    /// load's gaps on the tracked rows are Wᵀ y with y = L⁻¹ P b.
+    pub(crate) fn forward(&self) -> Option<&ForwardColumns> {
+        self.fwd.as_ref().filter(|_| self.cols.is_empty())
+    }
+
+    /// Position of row j among the candidates (the columns of W).
+    pub(crate) fn candidate_position(&self, j: usize) -> Option<usize> {
+        (self.cand_pos[j] != NONE).then_some(self.cand_pos[j])
     }
 
     /// True when S_jk is known for every row j.

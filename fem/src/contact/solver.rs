@@ -41,12 +41,15 @@
 //! would penetrate joins the iteration with its column solved in full.
 
 mod batch;
+mod recovery;
+
+use recovery::Base;
 
 use super::active_set::{self, pressures, IterationRecord, Load};
 use super::condensed::{dot_sparse, Condensed, SparseRow};
 use super::enforcement::{
-    Candidates, Condensation, ContactOptions, Enforcement, ACTIVATION_PENETRATION,
-    CORRECTION_ROUNDOFF, PARALLEL_LOAD, REGULARISATION_GAP,
+    Candidates, Condensation, ContactOptions, Enforcement, ACTIVATION_PENETRATION, PARALLEL_LOAD,
+    REGULARISATION_GAP,
 };
 use super::mortar::MortarOperator;
 use super::post::node_bodies;
@@ -110,9 +113,9 @@ pub struct ContactSolver {
     candidates: Vec<usize>,
     trailing_dofs: usize,
     active: Vec<usize>,
-    /// Last right-hand side b and v = K̂⁻¹ b (reused for scaled loads).
+    /// Last right-hand side b and its solution (reused for scaled loads).
     last_b: Vec<f64>,
-    last_v: Vec<f64>,
+    last_base: Option<Base>,
 }
 
 impl std::fmt::Debug for ContactSolver {
@@ -334,7 +337,7 @@ impl ContactSolver {
             candidates: cands,
             trailing_dofs,
             last_b: Vec::new(),
-            last_v: Vec::new(),
+            last_base: None,
         };
         Ok((solver, t))
     }
@@ -374,9 +377,12 @@ impl ContactSolver {
         self.model.sys.stats()
     }
 
-    /// b = f_f − K_fc u_c, and v = K̂⁻¹ b (reused when b is the last one
-    /// scaled). Returns b, v and the solves done.
-    fn load_solution(&mut self, f: &[f64]) -> Result<(Vec<f64>, Vec<f64>, usize)> {
+    /// b = f_f − K_fc u_c and its solution: y = L⁻¹ P b when the kept W
+    /// describes every tracked row ([`Base::Forward`], half a solve), else
+    /// v = K̂⁻¹ b; reused when b is the last one scaled. Returns b, the
+    /// solution and the solves done (a forward sweep counts when its
+    /// backward sweep is done, in the recovery).
+    fn load_solution(&mut self, f: &[f64]) -> Result<(Vec<f64>, Base, usize)> {
         let n = self.model.constraints.n_dofs();
         if f.len() != n {
             return Err(FemError::InvalidParameter {
@@ -393,24 +399,39 @@ impl ContactSolver {
         }
         let sys = &self.model.sys;
         let b: Vec<f64> = sys.dof_of_free.iter().map(|&d| f[d] - kuc[d]).collect();
+        let forward = self.cond.forward().is_some();
         if let Some(alpha) = self.parallel_to_last(&b) {
-            let v = self.last_v.iter().map(|x| alpha * x).collect();
-            return Ok((b, v, 0));
+            match &self.last_base {
+                Some(Base::Forward(y)) if forward => {
+                    return Ok((b, Base::Forward(y.iter().map(|x| alpha * x).collect()), 0))
+                }
+                Some(Base::Full(v)) => {
+                    return Ok((b, Base::Full(v.iter().map(|x| alpha * x).collect()), 0))
+                }
+                _ => {}
+            }
         }
-        let mut v = b.clone();
-        sys.solve_reduced(&mut v, 1)?;
+        let mut x = b.clone();
+        let (base, solves) = if forward && sys.solver().forward_in_place(&mut x, 1) {
+            (Base::Forward(x), 0)
+        } else {
+            let mut v = b.clone();
+            sys.solve_reduced(&mut v, 1)?;
+            (Base::Full(v), 1)
+        };
         self.last_b = b.clone();
-        self.last_v = v.clone();
-        Ok((b, v, 1))
+        self.last_base = Some(base.clone());
+        Ok((b, base, solves))
     }
 
-    fn load<'a>(&'a self, v: &[f64], enforcement: Enforcement) -> Load<'a> {
+    fn load<'a>(&'a self, base: &Base, enforcement: Enforcement) -> Load<'a> {
         let rows = &self.ops.rows;
         let factor = enforcement.penalty_factor().unwrap_or(1.0);
+        let gv = self.rows_times(base);
         Load {
             rows: &self.rows_free,
             gap0: (0..rows.len())
-                .map(|j| dot_sparse(&self.rows_free[j], v) + self.shift[j] + rows[j].g0)
+                .map(|j| gv[j] + self.shift[j] + rows[j].g0)
                 .collect(),
             area: rows.iter().map(|r| r.area).collect(),
             depth: rows.iter().map(|r| r.depth).collect(),
@@ -418,11 +439,7 @@ impl ContactSolver {
             penalty: enforcement.penalty_factor().is_some(),
             c0: &self.c0,
             rho: &self.rho,
-            c0_rhs: self
-                .c0
-                .iter()
-                .map(|&c| -dot_sparse(&self.rows_free[c], v))
-                .collect(),
+            c0_rhs: self.c0.iter().map(|&c| -gv[c]).collect(),
         }
     }
 
@@ -440,12 +457,12 @@ impl ContactSolver {
                 phase: "contact load vector",
             });
         }
-        let (b, v, mut solves) = self.load_solution(f)?;
+        let (b, mut base, mut solves) = self.load_solution(f)?;
         let mut log = Vec::new();
         let mut start = self.active.clone();
         let mut added = 0;
         loop {
-            let load = self.load(&v, enforcement);
+            let load = self.load(&base, enforcement);
             let conv = active_set::iterate(
                 &self.cond,
                 &load,
@@ -455,7 +472,7 @@ impl ContactSolver {
                 &mut log,
                 added,
             )?;
-            let (u_f, z, s) = self.recover(&b, &load, &conv)?;
+            let (u_f, z, s) = self.recover(&b, &base, &load, &conv)?;
             solves += s;
             let violated = self.violated_rows(&u_f, enforcement);
             if violated.is_empty() {
@@ -464,6 +481,13 @@ impl ContactSolver {
                 return self.finish(u_f, it, b, log, solves);
             }
             drop(load);
+            // The rows joining need G_j v: solve v in full (rare).
+            if let Base::Forward(_) = base {
+                let mut v = b.clone();
+                self.model.sys.solve_reduced(&mut v, 1)?;
+                solves += 1;
+                base = Base::Full(v);
+            }
             solves += self
                 .cond
                 .ensure(&self.model.sys, &self.rows_free, &violated)?;
@@ -486,66 +510,6 @@ impl ContactSolver {
                 }
             })
             .collect()
-    }
-
-    /// One load's recovery ([`Self::recover_all`] of one): u_f, the
-    /// refined z and the solves done.
-    fn recover(
-        &self,
-        b: &[f64],
-        load: &Load<'_>,
-        conv: &active_set::Converged,
-    ) -> Result<(Vec<f64>, Vec<f64>, usize)> {
-        let mut r = self.recover_all(&[(b, load, conv)])?;
-        Ok(r.pop().expect("one recovery per load"))
-    }
-
-    /// The correction of the condensed unknowns `z` from the residuals of
-    /// their equations evaluated with the recovered `u_f`; None when it is
-    /// below round-off ([`CORRECTION_ROUNDOFF`]).
-    pub(super) fn correction(
-        &self,
-        load: &Load<'_>,
-        conv: &active_set::Converged,
-        z: &[f64],
-        u_f: &[f64],
-    ) -> Result<Option<Vec<f64>>> {
-        let it = &conv.iterate;
-        let na = it.active.len();
-        let scale = it.z.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
-        let mut e: Vec<f64> = it
-            .unknowns
-            .iter()
-            .enumerate()
-            .map(|(p, &j)| {
-                let gu = dot_sparse(&self.rows_free[j], u_f);
-                if p < na {
-                    let mut v = gu + self.shift[j] + self.ops.rows[j].g0;
-                    if load.penalty {
-                        v += load.area[j] / load.eps[j] * (z[p] - conv.lambda_bar[j]);
-                    }
-                    -v
-                } else {
-                    -(gu - z[p] / self.rho[p - na])
-                }
-            })
-            .collect();
-        if it.lu.solve(&mut e, "the condensed contact system").is_err() {
-            return Err(FemError::ContactUnsupported { active: na });
-        }
-        let de = e.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
-        Ok((de > CORRECTION_ROUNDOFF * scale).then_some(e))
-    }
-
-    /// The right-hand side b + Σ G_kᵀ z_k of the recovery.
-    pub(super) fn recovery_rhs(&self, b: &[f64], unknowns: &[usize], z: &[f64]) -> Vec<f64> {
-        let mut u_f = b.to_vec();
-        for (p, &j) in unknowns.iter().enumerate() {
-            for &(i, c) in &self.rows_free[j] {
-                u_f[i] += c * z[p];
-            }
-        }
-        u_f
     }
 
     /// α with b = α·last_b to round-off ([`PARALLEL_LOAD`]), if any.

@@ -6,9 +6,9 @@
 //! with k right-hand sides reads the factor once, so k loads cost about
 //! as much as a few single ones (`latchfem bench` measures it).
 
-use super::{ContactReport, ContactSolver};
-use crate::contact::active_set::{self, IterationRecord, Load};
-use crate::contact::enforcement::{ContactOptions, Enforcement, MAX_CORRECTIONS};
+use super::{Base, ContactReport, ContactSolver};
+use crate::contact::active_set::{self, IterationRecord};
+use crate::contact::enforcement::{ContactOptions, Enforcement};
 use crate::error::{FemError, Result};
 
 /// A load whose iteration converged.
@@ -17,15 +17,6 @@ struct Pending {
     conv: active_set::Converged,
     log: Vec<IterationRecord>,
     solves: usize,
-}
-
-/// A load's recovery under way.
-struct Recovering {
-    z: Vec<f64>,
-    u_f: Vec<f64>,
-    solves: usize,
-    /// The correction is below round-off, or the corrections are used up.
-    done: bool,
 }
 
 /// A converged load ready to finish: (u_f, refined z, its data).
@@ -85,15 +76,15 @@ impl ContactSolver {
     /// for a load that violates a row outside the tracked set.
     fn iterate_and_recover(
         &self,
-        sols: &[(Vec<f64>, Vec<f64>, usize)],
+        sols: &[(Vec<f64>, Base, usize)],
         enforcement: Enforcement,
         opts: ContactOptions,
     ) -> Result<Vec<Option<Recovered>>> {
         let mut start = self.active.clone();
         let mut pend = Vec::with_capacity(sols.len());
         let mut loads = Vec::with_capacity(sols.len());
-        for (b, v, s) in sols {
-            let load = self.load(v, enforcement);
+        for (b, base, s) in sols {
+            let load = self.load(base, enforcement);
             let mut log = Vec::new();
             let conv = active_set::iterate(
                 &self.cond,
@@ -116,7 +107,8 @@ impl ContactSolver {
         let items: Vec<_> = pend
             .iter()
             .zip(&loads)
-            .map(|(p, l)| (p.b.as_slice(), l, &p.conv))
+            .zip(sols)
+            .map(|((p, l), (_, base, _))| (p.b.as_slice(), base, l, &p.conv))
             .collect();
         let recovered = self.recover_all(&items)?;
         drop(items);
@@ -130,56 +122,5 @@ impl ContactSolver {
                     .then_some((u_f, z, p))
             })
             .collect())
-    }
-
-    /// u_f = K̂⁻¹ (b + Σ_k G_kᵀ z_k) for each (b, load, converged iterate),
-    /// with the condensed unknowns refined by the residuals of their
-    /// equations evaluated with the recovered u (the springs of C0 are
-    /// stiff, so a small error in z_c would leave a spurious force on the
-    /// bodies held by contact): at most 1 + [`MAX_CORRECTIONS`] recovery
-    /// solves per load, those of all loads still refining done as one
-    /// multi-right-hand-side solve. Returns per load u_f, the refined z and
-    /// the solves it used.
-    pub(super) fn recover_all(
-        &self,
-        items: &[(&[f64], &Load<'_>, &active_set::Converged)],
-    ) -> Result<Vec<(Vec<f64>, Vec<f64>, usize)>> {
-        let n = self.model.sys.n_free();
-        let mut rec: Vec<Recovering> = items
-            .iter()
-            .map(|(_, _, c)| Recovering {
-                z: c.iterate.z.clone(),
-                u_f: Vec::new(),
-                solves: 0,
-                done: false,
-            })
-            .collect();
-        for round in 0..=MAX_CORRECTIONS {
-            let open: Vec<usize> = (0..rec.len()).filter(|&i| !rec[i].done).collect();
-            if open.is_empty() {
-                break;
-            }
-            let mut rhs = Vec::with_capacity(n * open.len());
-            for &i in &open {
-                let (b, _, conv) = items[i];
-                rhs.extend(self.recovery_rhs(b, &conv.iterate.unknowns, &rec[i].z));
-            }
-            self.model.sys.solve_reduced(&mut rhs, open.len())?;
-            for (q, &i) in open.iter().enumerate() {
-                let (_, load, conv) = items[i];
-                let r = &mut rec[i];
-                r.u_f = rhs[q * n..(q + 1) * n].to_vec();
-                r.solves += 1;
-                if round == MAX_CORRECTIONS {
-                    r.done = true;
-                    continue;
-                }
-                match self.correction(load, conv, &r.z, &r.u_f)? {
-                    Some(e) => r.z.iter_mut().zip(e).for_each(|(z, e)| *z += e),
-                    None => r.done = true,
-                }
-            }
-        }
-        Ok(rec.into_iter().map(|r| (r.u_f, r.z, r.solves)).collect())
     }
 }
