@@ -8,8 +8,9 @@
 //! - forward solve (the default): column j of W is nonzero only on the
 //!   elimination-tree ancestors of row j's DOFs, so the forward solve of
 //!   all candidate rows together visits only those supernodes
-//!   (`SparseCholesky::inverse_gram`); the factor keeps the plain METIS
-//!   ordering.
+//!   (`SparseCholesky::forward_columns`); the factor keeps the plain METIS
+//!   ordering, and W is kept for the loads' one-solve recovery
+//!   (`super::solver`).
 //! - trailing block: the candidate rows touch only the DOFs c that the
 //!   factorisation orders last. With c last, (K̂⁻¹)_cc = (L₂₂ L₂₂ᵀ)⁻¹, so
 //!   W = L₂₂⁻¹ G_cᵀ is a dense triangular solve on the trailing block of

@@ -118,7 +118,8 @@ impl Default for Candidates {
 pub enum Condensation {
     /// The plain METIS ordering; S = Wᵀ W with W = L⁻¹ P Gᵀ from one
     /// forward solve pruned to the elimination-tree paths of the
-    /// candidates' DOFs (`SparseCholesky::inverse_gram`).
+    /// candidates' DOFs (`SparseCholesky::forward_columns`), W kept so
+    /// that each load costs one solve.
     #[default]
     ForwardSolve,
     /// The candidates' DOFs ordered last; S from the factor's trailing

@@ -34,9 +34,11 @@
 //! bound, C0 included) are condensed once: S_jk = G_j K̂⁻¹ G_kᵀ on them
 //! ([`super::condensed`]), by default as Wᵀ W with W = L⁻¹ P Gᵀ from a
 //! forward solve that visits only the elimination-tree paths of their
-//! DOFs ([`Condensation`]). Each load then solves the dense active-set
-//! iteration ([`super::active_set`]) and recovers u = K̂⁻¹ (b + Σ G_kᵀ z_k)
-//! with one solve; a load sweep reuses everything.
+//! DOFs ([`Condensation`]), and W is kept. Each load then takes the
+//! forward sweep y = L⁻¹ P b, reads the candidates' G_j K̂⁻¹ b off Wᵀ y,
+//! solves the dense active-set iteration ([`super::active_set`]) and
+//! recovers u = K̂⁻¹ (b + Σ G_kᵀ z_k) = Pᵀ L⁻ᵀ (y + W z) with one backward
+//! sweep: one solve per load (`recovery`); a load sweep reuses everything.
 //! Rows outside the candidates are checked on the recovered u; one that
 //! would penetrate joins the iteration with its column solved in full.
 
@@ -79,7 +81,8 @@ pub struct ContactReport {
     /// Relative residual of the equilibrium K u − b − Gᵀλ.
     pub residual: f64,
     /// Linear solves of the full system done for this load (load vector,
-    /// recoveries, columns of rows outside the candidates).
+    /// recoveries, columns of rows outside the candidates; a forward sweep
+    /// and the backward sweep that finishes it count as one).
     pub solves: usize,
     /// One record per iteration.
     pub log: Vec<IterationRecord>,
@@ -425,9 +428,14 @@ impl ContactSolver {
     }
 
     fn load<'a>(&'a self, base: &Base, enforcement: Enforcement) -> Load<'a> {
+        let gv = self.rows_times_many(&[base]).pop().expect("one load");
+        self.load_from(&gv, enforcement)
+    }
+
+    /// A load's data from G_j v of every row (`gv`, m³).
+    pub(super) fn load_from<'a>(&'a self, gv: &[f64], enforcement: Enforcement) -> Load<'a> {
         let rows = &self.ops.rows;
         let factor = enforcement.penalty_factor().unwrap_or(1.0);
-        let gv = self.rows_times(base);
         Load {
             rows: &self.rows_free,
             gap0: (0..rows.len())

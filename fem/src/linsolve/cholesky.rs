@@ -533,7 +533,7 @@ impl SparseCholesky {
     /// S = Wᵀ W of kept forward columns (m × m, column-major, their
     /// columns' order), with this factor's threads.
     pub fn gram(&self, w: &ForwardColumns) -> Vec<f64> {
-        w.gram(self.par)
+        w.gram()
     }
 
     /// The forward sweep y = L⁻¹ P b of the `ncols` right-hand sides in

@@ -70,6 +70,8 @@ pub struct ForwardColumns {
     rows: Vec<usize>,
     /// Stored column of each of the caller's columns.
     pos: Vec<usize>,
+    /// The threads of the products with W.
+    par: Par,
 }
 
 impl ForwardColumns {
@@ -84,7 +86,8 @@ impl ForwardColumns {
     }
 
     /// S = Wᵀ W (m × m, column-major, the caller's column order).
-    pub(crate) fn gram(&self, par: Par) -> Vec<f64> {
+    pub(crate) fn gram(&self) -> Vec<f64> {
+        let par = self.par;
         let (r, m) = (self.rows.len(), self.pos.len());
         let mut sorted = vec![0.0; m * m];
         if r > 0 && m > 0 {
@@ -101,31 +104,59 @@ impl ForwardColumns {
         s
     }
 
-    /// W_qᵀ y for every column q (caller's order), with y in pivot order
-    /// (the output of a forward sweep).
-    pub fn dot(&self, y: &[f64]) -> Vec<f64> {
-        let r = self.rows.len();
-        let yr: Vec<f64> = self.rows.iter().map(|&i| y[i]).collect();
-        self.pos
-            .iter()
-            .map(|&c| {
-                let col = &self.w[c * r..(c + 1) * r];
-                col.iter().zip(&yr).map(|(a, b)| a * b).sum()
-            })
-            .collect()
+    /// W_qᵀ y_c for every column q (caller's order) and each of the `k`
+    /// vectors y_c in `y` (pivot order, n × k column-major, e.g. forward
+    /// sweeps): m × k, column-major. One matrix product, so W is read
+    /// once for all k.
+    pub fn dot(&self, y: &[f64], k: usize) -> Vec<f64> {
+        let (r, m) = (self.rows.len(), self.pos.len());
+        let n = if k == 0 { 0 } else { y.len() / k };
+        let mut yr = vec![0.0; r * k];
+        for c in 0..k {
+            for (t, &i) in yr[c * r..(c + 1) * r].iter_mut().zip(&self.rows) {
+                *t = y[c * n + i];
+            }
+        }
+        let mut sorted = vec![0.0; m * k];
+        if r > 0 && m > 0 && k > 0 {
+            let w = MatRef::from_column_major_slice(&self.w, r, m);
+            let yr = MatRef::from_column_major_slice(&yr, r, k);
+            let out = MatMut::from_column_major_slice_mut(&mut sorted, m, k);
+            matmul(out, Accum::Replace, w.transpose(), yr, 1.0, self.par);
+        }
+        let mut out = vec![0.0; m * k];
+        for c in 0..k {
+            for (q, &p) in self.pos.iter().enumerate() {
+                out[c * m + q] = sorted[c * m + p];
+            }
+        }
+        out
     }
 
-    /// y += Σ_q z_q W_q for (column q in the caller's order, z_q) pairs,
-    /// with y in pivot order.
-    pub fn add_to(&self, terms: &[(usize, f64)], y: &mut [f64]) {
-        let r = self.rows.len();
-        let mut acc = vec![0.0; r];
-        for &(q, z) in terms {
-            let col = &self.w[self.pos[q] * r..(self.pos[q] + 1) * r];
-            acc.iter_mut().zip(col).for_each(|(a, w)| *a += z * w);
+    /// y_c += W z_c for each of the `k` coefficient vectors z_c in `z`
+    /// (m × k column-major, the caller's column order) and vectors y_c in
+    /// `y` (pivot order, n × k column-major). One matrix product.
+    pub fn add_to(&self, z: &[f64], k: usize, y: &mut [f64]) {
+        let (r, m) = (self.rows.len(), self.pos.len());
+        if r == 0 || m == 0 || k == 0 {
+            return;
         }
-        for (&i, a) in self.rows.iter().zip(acc) {
-            y[i] += a;
+        let n = y.len() / k;
+        let mut zs = vec![0.0; m * k];
+        for c in 0..k {
+            for (q, &p) in self.pos.iter().enumerate() {
+                zs[c * m + p] = z[c * m + q];
+            }
+        }
+        let mut acc = vec![0.0; r * k];
+        let w = MatRef::from_column_major_slice(&self.w, r, m);
+        let zs = MatRef::from_column_major_slice(&zs, m, k);
+        let out = MatMut::from_column_major_slice_mut(&mut acc, r, k);
+        matmul(out, Accum::Replace, w, zs, 1.0, self.par);
+        for c in 0..k {
+            for (&i, a) in self.rows.iter().zip(&acc[c * r..(c + 1) * r]) {
+                y[c * n + i] += a;
+            }
         }
     }
 }
@@ -145,6 +176,7 @@ pub(crate) fn forward_columns(
             w: Vec::new(),
             rows: Vec::new(),
             pos: Vec::new(),
+            par,
         };
     }
     let (begin, end) = (ss.begin(), ss.end());
@@ -188,6 +220,7 @@ pub(crate) fn forward_columns(
             w: Vec::new(),
             rows,
             pos,
+            par,
         };
     }
     let compact = |r: usize| {
@@ -238,5 +271,5 @@ pub(crate) fn forward_columns(
     } else {
         forward(&mut w, &|s| top[s], par);
     }
-    ForwardColumns { w, rows, pos }
+    ForwardColumns { w, rows, pos, par }
 }

@@ -457,7 +457,9 @@ fn split_columns_solve_like_single_columns() {
 /// per-group paths and the shared top of `super::partial` run, on two
 /// threads) give, on both structures and against full solves of the same
 /// factor: Bᵀ A⁻¹ B = Wᵀ W; Bᵀ A⁻¹ b = Wᵀ y with y from the forward sweep;
-/// and A⁻¹ (b + B z) from the backward sweep of y + W z. Tolerance 1e-12
+/// and A⁻¹ (b + B z) from the backward sweep of y + W z; and the
+/// products of several vectors at once equal those one at a time.
+/// Tolerance 1e-12
 /// relative, as for `inverse_gram_is_bt_ainv_b`: the same factor, sums
 /// taken in another order, κ ≤ 210 (`grid3`).
 #[test]
@@ -496,13 +498,14 @@ fn forward_columns_and_sweeps_are_partial_solves() {
                 .iter()
                 .map(|c| c.iter().map(|&(i, x)| x * v[i]).sum())
                 .collect();
-            let d = rel_diff(&w.dot(&y), &bv);
+            let d = rel_diff(&w.dot(&y, 1), &bv);
             assert!(d < 1e-12, "{numeric:?} Bᵀ A⁻¹ b: {d:e}");
             let z: Vec<(usize, f64)> = (0..cols.len())
                 .map(|q| (q, 0.1 * (q as f64 + 1.0)))
                 .collect();
+            let zs: Vec<f64> = z.iter().map(|&(_, v)| v).collect();
             let mut x = y.clone();
-            w.add_to(&z, &mut x);
+            w.add_to(&zs, 1, &mut x);
             assert!(ch.backward_in_place(&mut x, 1));
             let mut want = b.clone();
             for &(q, zq) in &z {
@@ -513,6 +516,37 @@ fn forward_columns_and_sweeps_are_partial_solves() {
             ch.solve_in_place(&mut want, 1);
             let d = rel_diff(&x, &want);
             assert!(d < 1e-12, "{numeric:?} A⁻¹ (b + B z): {d:e}");
+            // Three vectors at once: the columns of one product.
+            let y3: Vec<f64> = [1.0, -2.0, 0.5]
+                .iter()
+                .flat_map(|a| y.iter().map(move |v| a * v))
+                .collect();
+            let wy1 = w.dot(&y, 1);
+            let wy3 = w.dot(&y3, 3);
+            for (c, a) in [1.0, -2.0, 0.5].iter().enumerate() {
+                let want: Vec<f64> = wy1.iter().map(|v| a * v).collect();
+                let d = rel_diff(&wy3[c * cols.len()..(c + 1) * cols.len()], &want);
+                assert!(d < 1e-12, "{numeric:?} Wᵀ Y column {c}: {d:e}");
+            }
+            let z3: Vec<f64> = [0.0, 1.0, 2.0]
+                .iter()
+                .flat_map(|a| zs.iter().map(move |v| a * v))
+                .collect();
+            let mut x3 = vec![0.0; 3 * n];
+            w.add_to(&z3, 3, &mut x3);
+            let mut x1 = vec![0.0; n];
+            w.add_to(&zs, 1, &mut x1);
+            for (c, a) in [0.0, 1.0, 2.0].iter().enumerate() {
+                let want: Vec<f64> = x1.iter().map(|v| a * v).collect();
+                let got = &x3[c * n..(c + 1) * n];
+                let err = got
+                    .iter()
+                    .zip(&want)
+                    .map(|(g, w)| (g - w).abs())
+                    .fold(0.0, f64::max);
+                let scale = x1.iter().map(|v| v.abs()).fold(0.0, f64::max);
+                assert!(err <= 1e-12 * scale, "{numeric:?} W Z column {c}: {err:e}");
+            }
         }
     });
 }

@@ -83,8 +83,10 @@ impl ContactSolver {
         let mut start = self.active.clone();
         let mut pend = Vec::with_capacity(sols.len());
         let mut loads = Vec::with_capacity(sols.len());
-        for (b, base, s) in sols {
-            let load = self.load(base, enforcement);
+        let bases: Vec<&Base> = sols.iter().map(|(_, base, _)| base).collect();
+        let gvs = self.rows_times_many(&bases);
+        for ((b, _, s), gv) in sols.iter().zip(&gvs) {
+            let load = self.load_from(gv, enforcement);
             let mut log = Vec::new();
             let conv = active_set::iterate(
                 &self.cond,

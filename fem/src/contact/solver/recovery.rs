@@ -42,22 +42,35 @@ struct Recovering {
 pub(crate) type Item<'a, 'b> = (&'b [f64], &'b Base, &'b Load<'a>, &'b active_set::Converged);
 
 impl ContactSolver {
-    /// G_j v for every row j (NaN where it is not known: off the
-    /// candidates with [`Base::Forward`], where no row is tracked).
-    pub(super) fn rows_times(&self, base: &Base) -> Vec<f64> {
-        match base {
-            Base::Full(v) => self.rows_free.iter().map(|r| dot_sparse(r, v)).collect(),
-            Base::Forward(y) => {
-                let fwd = self
-                    .cond
-                    .forward()
-                    .expect("a forward base only while W is kept");
-                let wy = fwd.dot(y);
-                (0..self.rows_free.len())
-                    .map(|j| self.cond.candidate_position(j).map_or(f64::NAN, |q| wy[q]))
-                    .collect()
-            }
+    /// G_j v for every row j, for each base (NaN where it is not known:
+    /// off the candidates with [`Base::Forward`], where no row outside
+    /// them is tracked). The forward bases share one product with W.
+    pub(super) fn rows_times_many(&self, bases: &[&Base]) -> Vec<Vec<f64>> {
+        let ys: Vec<&[f64]> = bases
+            .iter()
+            .filter_map(|b| match b {
+                Base::Forward(y) => Some(y.as_slice()),
+                Base::Full(_) => None,
+            })
+            .collect();
+        let mut wy = Vec::new();
+        if let Some(fwd) = self.cond.forward().filter(|_| !ys.is_empty()) {
+            wy = fwd.dot(&ys.concat(), ys.len());
         }
+        let m = self.cond.forward().map_or(0, |f| f.n_cols());
+        let mut next = wy.chunks(m.max(1));
+        bases
+            .iter()
+            .map(|b| match b {
+                Base::Full(v) => self.rows_free.iter().map(|r| dot_sparse(r, v)).collect(),
+                Base::Forward(_) => {
+                    let wy = next.next().expect("one product per forward base");
+                    (0..self.rows_free.len())
+                        .map(|j| self.cond.candidate_position(j).map_or(f64::NAN, |q| wy[q]))
+                        .collect()
+                }
+            })
+            .collect()
     }
 
     /// One load's recovery ([`Self::recover_all`] of one): u_f, the
@@ -148,10 +161,7 @@ impl ContactSolver {
             .filter(|&i| matches!(items[i].1, Base::Forward(_)))
             .collect();
         if !forward.is_empty() {
-            let mut x = Vec::with_capacity(n * forward.len());
-            for &i in &forward {
-                x.extend(self.refine_on_w(&items[i], &mut rec[i].z)?);
-            }
+            let mut x = self.refine_on_w(items, &forward, &mut rec)?;
             if !self
                 .model
                 .sys
@@ -201,45 +211,76 @@ impl ContactSolver {
         Ok(rec.into_iter().map(|r| (r.u_f, r.z, r.solves)).collect())
     }
 
-    /// x = y + W z for a load with [`Base::Forward`] (pivot order), with
-    /// z refined on W: G_j u_f = W_jᵀ x for the unknowns, which are all
-    /// candidates while W is kept.
-    fn refine_on_w(&self, item: &Item<'_, '_>, z: &mut [f64]) -> Result<Vec<f64>> {
-        let (_, base, load, conv) = *item;
-        let Base::Forward(y) = base else {
-            unreachable!("called for forward bases")
-        };
+    /// X = Y + W Z for the items `idx` (all with [`Base::Forward`];
+    /// pivot order, n × k), with their z refined on W: G_j u_f = W_jᵀ x
+    /// for the unknowns, which are all candidates while W is kept. Every
+    /// product with W serves all the items.
+    fn refine_on_w(
+        &self,
+        items: &[Item<'_, '_>],
+        idx: &[usize],
+        rec: &mut [Recovering],
+    ) -> Result<Vec<f64>> {
         let fwd = self
             .cond
             .forward()
             .expect("a forward base only while W is kept");
-        let cols: Vec<usize> = conv
-            .iterate
-            .unknowns
+        let (m, k) = (fwd.n_cols(), idx.len());
+        let cols: Vec<Vec<usize>> = idx
             .iter()
-            .map(|&j| {
-                self.cond
-                    .candidate_position(j)
-                    .expect("the unknowns are candidates while W is kept")
+            .map(|&i| {
+                let unknowns = &items[i].3.iterate.unknowns;
+                unknowns
+                    .iter()
+                    .map(|&j| {
+                        self.cond
+                            .candidate_position(j)
+                            .expect("the unknowns are candidates while W is kept")
+                    })
+                    .collect()
             })
             .collect();
-        let combine = |z: &[f64]| {
+        let mut y = Vec::new();
+        for &i in idx {
+            let Base::Forward(yi) = items[i].1 else {
+                unreachable!("called for forward bases")
+            };
+            y.extend_from_slice(yi);
+        }
+        let combine = |rec: &[Recovering]| {
+            let mut zm = vec![0.0; m * k];
+            for (c, &i) in idx.iter().enumerate() {
+                for (&q, &z) in cols[c].iter().zip(&rec[i].z) {
+                    zm[c * m + q] += z;
+                }
+            }
             let mut x = y.clone();
-            let terms: Vec<(usize, f64)> = cols.iter().copied().zip(z.iter().copied()).collect();
-            fwd.add_to(&terms, &mut x);
+            fwd.add_to(&zm, k, &mut x);
             x
         };
-        let mut x = combine(z);
+        let mut x = combine(rec);
+        let mut open = vec![true; k];
         for _ in 0..MAX_CORRECTIONS {
-            let wx = fwd.dot(&x);
-            let gu: Vec<f64> = cols.iter().map(|&q| wx[q]).collect();
-            match self.correction(load, conv, z, &gu)? {
-                Some(e) => {
-                    z.iter_mut().zip(e).for_each(|(z, e)| *z += e);
-                    x = combine(z);
+            let wx = fwd.dot(&x, k);
+            let mut changed = false;
+            for (c, &i) in idx.iter().enumerate() {
+                if !open[c] {
+                    continue;
                 }
-                None => break,
+                let gu: Vec<f64> = cols[c].iter().map(|&q| wx[c * m + q]).collect();
+                let (_, _, load, conv) = items[i];
+                match self.correction(load, conv, &rec[i].z, &gu)? {
+                    Some(e) => {
+                        rec[i].z.iter_mut().zip(e).for_each(|(z, e)| *z += e);
+                        changed = true;
+                    }
+                    None => open[c] = false,
+                }
             }
+            if !changed {
+                break;
+            }
+            x = combine(rec);
         }
         Ok(x)
     }
