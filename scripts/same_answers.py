@@ -119,7 +119,8 @@ KNOWN_MD = [
 # Keys whose values changed by design, with the change that explains it.
 DESIGN = {
     "solves": "issue 16: a contact load needs no column solves (the condensed "
-              "system comes from one pruned forward solve; before, the trailing block)",
+              "system comes from one pruned forward solve; before, the trailing block) "
+              "and, with W kept, one solve per load (a forward and a backward sweep)",
     "factor_nnz": "issue 16: the METIS order is postordered (other supernodes); contact keeps the plain ordering (forward-solve condensation)",
     "factor_precision": "new output (issue 16: f32 factor where f64 does not fit)",
     "candidate_rows": "new output (issue 16)",
