@@ -88,9 +88,9 @@ pub struct Candidates {
     /// At most this many DOFs under the candidate rows (with
     /// [`Condensation::TrailingBlock`] the dense trailing factor costs
     /// m³/3 flops and 8m² bytes; with the forward solve, W takes 8 bytes
-    /// per row of the visited supernodes and per candidate row, e.g. 0.1 GB
-    /// on the default scene); beyond it, the rows of smallest gap are
-    /// taken.
+    /// per row of the visited supernodes and per candidate row, e.g. 0.12
+    /// GB on the default scene, kept with the model for the one-solve
+    /// loads); beyond it, the rows of smallest gap are taken.
     pub max_dofs: usize,
     /// How S on the candidates is formed.
     pub condensation: Condensation,
