@@ -298,6 +298,18 @@ fn enforcements() -> [Enforcement; 3] {
     ]
 }
 
+/// The largest |u1 − u2| and the largest |u1| (m), for relative
+/// comparisons of two displacement fields.
+fn max_diff(u1: &[f64], u2: &[f64]) -> (f64, f64) {
+    let scale = u1.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
+    let diff = u1
+        .iter()
+        .zip(u2)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f64, f64::max);
+    (diff, scale)
+}
+
 fn load(m: &Mesh, model_force: f64) -> Vec<f64> {
     let mut f = vec![0.0; 3 * m.n_nodes()];
     fem::surface::add_total_force(m, "load_b", [0.0, -model_force, 0.0], &mut f).unwrap();
@@ -723,12 +735,7 @@ fn batched_loads_equal_loads_one_by_one() {
         let many = s.solve_many(&fs, enf, ContactOptions::default()).unwrap();
         assert_eq!(many.len(), fs.len());
         for (k, ((u1, r1), (u2, r2))) in one.iter().zip(&many).enumerate() {
-            let scale = u1.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
-            let diff = u1
-                .iter()
-                .zip(u2)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0f64, f64::max);
+            let (diff, scale) = max_diff(u1, u2);
             println!(
                 "{enf:?} F = {}: relative difference {:.1e}",
                 forces[k],
@@ -788,12 +795,7 @@ fn rows_outside_the_candidates_join_and_agree() {
     let fs: Vec<Vec<f64>> = forces.iter().map(|f| load(&m, f / 4.0)).collect();
     let opts = ContactOptions::default();
     let compare = |u1: &[f64], u2: &[f64], what: &str| {
-        let scale = u1.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
-        let diff = u1
-            .iter()
-            .zip(u2)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0f64, f64::max);
+        let (diff, scale) = max_diff(u1, u2);
         println!("{what}: relative difference {:.1e}", diff / scale);
         assert!(diff <= 1e-10 * scale, "{what}: {diff:.2e} of {scale:.2e}");
     };
@@ -887,12 +889,7 @@ fn condensations_agree() {
             let b = load(&m, f / 4.0);
             let (u1, r1) = fwd.solve(&b, enf, ContactOptions::default()).unwrap();
             let (u2, r2) = tb.solve(&b, enf, ContactOptions::default()).unwrap();
-            let scale = u1.iter().map(|x| x.abs()).fold(0.0f64, f64::max);
-            let diff = u1
-                .iter()
-                .zip(&u2)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0f64, f64::max);
+            let (diff, scale) = max_diff(&u1, &u2);
             println!("{enf:?} F = {f}: relative difference {:.1e}", diff / scale);
             assert!(
                 diff <= 1e-10 * scale,

@@ -444,20 +444,10 @@ impl SparseCholesky {
     /// # Panics
     /// If called before a successful [`factorize`](Self::factorize).
     pub fn solve_in_place(&self, rhs: &mut [f64], ncols: usize) {
-        assert!(self.factored, "solve before a successful factorisation");
-        let n = self.pattern.n;
-        assert_eq!(rhs.len(), n * ncols);
-        if let Some(l) = layout(&self.structure) {
-            let identity: Vec<usize>;
-            let perm = match self.perm_fwd() {
-                Some(p) => p,
-                None => {
-                    identity = (0..n).collect();
-                    &identity
-                }
-            };
-            return solve::solve_in_place(l, &self.l_values, perm, rhs, ncols, self.par);
+        if self.sweep(rhs, ncols, solve::Sweeps::Both) {
+            return;
         }
+        let n = self.pattern.n;
         match &self.structure {
             Structure::Nodes(_) => unreachable!("the node structure is supernodal"),
             Structure::Faer(symbolic) => {
@@ -558,6 +548,8 @@ impl SparseCholesky {
         self.sweep(rhs, ncols, solve::Sweeps::Backward)
     }
 
+    /// The `sweeps` of the supernodal solve on `rhs`; false (and `rhs`
+    /// untouched) on faer's simplicial factor.
     fn sweep(&self, rhs: &mut [f64], ncols: usize, sweeps: solve::Sweeps) -> bool {
         assert!(self.factored, "solve before a successful factorisation");
         let n = self.pattern.n;

@@ -73,17 +73,14 @@ pub struct ForwardColumns {
     pos: Vec<usize>,
     /// The threads of the products with W.
     par: Par,
+    /// Equations of the factor (the length of each vector y).
+    n: usize,
 }
 
 impl ForwardColumns {
     /// Number of columns.
     pub fn n_cols(&self) -> usize {
         self.pos.len()
-    }
-
-    /// Bytes held.
-    pub fn bytes(&self) -> usize {
-        8 * self.w.len() + 8 * (self.rows.len() + self.pos.len())
     }
 
     /// S = Wᵀ W (m × m, column-major, the caller's column order).
@@ -123,9 +120,12 @@ impl ForwardColumns {
     /// vectors y_c in `y` (pivot order, n × k column-major, e.g. forward
     /// sweeps): m × k, column-major. One matrix product, so W is read
     /// once for all k.
+    ///
+    /// # Panics
+    /// If `y` does not hold k vectors of the factor's n equations.
     pub fn dot(&self, y: &[f64], k: usize) -> Vec<f64> {
-        let (r, m) = (self.rows.len(), self.pos.len());
-        let n = if k == 0 { 0 } else { y.len() / k };
+        let (r, m, n) = (self.rows.len(), self.pos.len(), self.n);
+        assert_eq!(y.len(), n * k, "W^T Y: y must hold {k} vectors of {n}");
         let mut yr = vec![0.0; r * k];
         for c in 0..k {
             for (t, &i) in yr[c * r..(c + 1) * r].iter_mut().zip(&self.rows) {
@@ -151,12 +151,16 @@ impl ForwardColumns {
     /// y_c += W z_c for each of the `k` coefficient vectors z_c in `z`
     /// (m × k column-major, the caller's column order) and vectors y_c in
     /// `y` (pivot order, n × k column-major). One matrix product.
+    ///
+    /// # Panics
+    /// If `z` does not hold k vectors of m or `y` k vectors of n.
     pub fn add_to(&self, z: &[f64], k: usize, y: &mut [f64]) {
-        let (r, m) = (self.rows.len(), self.pos.len());
+        let (r, m, n) = (self.rows.len(), self.pos.len(), self.n);
+        assert_eq!(z.len(), m * k, "W Z: z must hold {k} vectors of {m}");
+        assert_eq!(y.len(), n * k, "W Z: y must hold {k} vectors of {n}");
         if r == 0 || m == 0 || k == 0 {
             return;
         }
-        let n = y.len() / k;
         let mut zs = vec![0.0; m * k];
         for c in 0..k {
             for (q, &p) in self.pos.iter().enumerate() {
@@ -192,6 +196,7 @@ pub(crate) fn forward_columns(
             rows: Vec::new(),
             pos: Vec::new(),
             par,
+            n: ss.n(),
         };
     }
     let (begin, end) = (ss.begin(), ss.end());
@@ -236,6 +241,7 @@ pub(crate) fn forward_columns(
             rows,
             pos,
             par,
+            n: ss.n(),
         };
     }
     let compact = |r: usize| {
@@ -286,5 +292,11 @@ pub(crate) fn forward_columns(
     } else {
         forward(&mut w, &|s| top[s], par);
     }
-    ForwardColumns { w, rows, pos, par }
+    ForwardColumns {
+        w,
+        rows,
+        pos,
+        par,
+        n: ss.n(),
+    }
 }

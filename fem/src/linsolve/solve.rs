@@ -201,20 +201,6 @@ pub(crate) fn sweep_in_place(
     split_columns(rhs, n, ncols, par, &run);
 }
 
-/// Solves P A Pᵀ = L Lᵀ for the `ncols` right-hand sides in `rhs`
-/// (the caller's numbering), in place: x = Pᵀ L⁻ᵀ L⁻¹ P b
-/// ([`sweep_in_place`] with both sweeps).
-pub(crate) fn solve_in_place(
-    ss: &dyn Layout,
-    l: &[f64],
-    perm_fwd: &[usize],
-    rhs: &mut [f64],
-    ncols: usize,
-    par: Par,
-) {
-    sweep_in_place(ss, l, perm_fwd, rhs, ncols, Sweeps::Both, par);
-}
-
 /// The trailing m×m diagonal block of the factor (its last m pivots),
 /// dense lower triangular, column-major.
 pub(crate) fn trailing_block(ss: &dyn Layout, l: &[f64], m: usize) -> Vec<f64> {

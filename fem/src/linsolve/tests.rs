@@ -187,6 +187,24 @@ fn grid3(nx: usize, ny: usize, nz: usize) -> (UpperCsc, Vec<f64>, Vec<usize>) {
     )
 }
 
+/// `pat` with `vals` analysed with `ordering` and factorised by `numeric`.
+fn factored(
+    pat: &UpperCsc,
+    vals: &[f64],
+    node_of: &[usize],
+    ordering: Ordering,
+    numeric: Numeric,
+) -> SparseCholesky {
+    let opts = AnalysisOptions {
+        ordering,
+        numeric,
+        ..Default::default()
+    };
+    let mut ch = SparseCholesky::analyse(pat.clone(), node_of, &opts).unwrap();
+    ch.factorize(vals).unwrap();
+    ch
+}
+
 fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
     let d: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
     let s: f64 = b.iter().map(|y| y * y).sum();
@@ -365,13 +383,7 @@ fn inverse_gram_is_bt_ainv_b() {
         (Ordering::Amd, Numeric::Faer),
         (Ordering::Metis, Numeric::TreeParallel),
     ] {
-        let opts = AnalysisOptions {
-            ordering,
-            numeric,
-            ..Default::default()
-        };
-        let mut ch = SparseCholesky::analyse(pat.clone(), &node_of, &opts).unwrap();
-        ch.factorize(&vals).unwrap();
+        let ch = factored(&pat, &vals, &node_of, ordering, numeric);
         let got = ch.inverse_gram(&cols);
         let want = gram_by_solves(&ch, n, &cols);
         let d = rel_diff(&got, &want);
@@ -397,7 +409,7 @@ fn inverse_gram_is_bt_ainv_b() {
 }
 
 /// Goal: several right-hand sides split between the threads
-/// (`super::solve::solve_in_place`) give each column the solution it
+/// (`super::solve::sweep_in_place`) give each column the solution it
 /// gets alone, on both structures, and solve the system. Tolerances:
 /// 1e-13 between the split and the single solves (the same factor and
 /// backward-stable triangular solves that differ only in the order of
@@ -418,13 +430,7 @@ fn split_columns_solve_like_single_columns() {
             .map(|k| ((k * 53) % 29) as f64 - 14.0)
             .collect();
         for numeric in [Numeric::Faer, Numeric::TreeParallel] {
-            let opts = AnalysisOptions {
-                ordering: Ordering::Metis,
-                numeric,
-                ..Default::default()
-            };
-            let mut ch = SparseCholesky::analyse(pat.clone(), &node_of, &opts).unwrap();
-            ch.factorize(&vals).unwrap();
+            let ch = factored(&pat, &vals, &node_of, Ordering::Metis, numeric);
             let mut all = b.clone();
             ch.solve_in_place(&mut all, ncols);
             for c in 0..ncols {
@@ -479,13 +485,7 @@ fn forward_columns_and_sweeps_are_partial_solves() {
             .collect();
         let b: Vec<f64> = (0..n).map(|i| ((i * 7) as f64).sin()).collect();
         for numeric in [Numeric::Faer, Numeric::TreeParallel] {
-            let opts = AnalysisOptions {
-                ordering: Ordering::Metis,
-                numeric,
-                ..Default::default()
-            };
-            let mut ch = SparseCholesky::analyse(pat.clone(), &node_of, &opts).unwrap();
-            ch.factorize(&vals).unwrap();
+            let ch = factored(&pat, &vals, &node_of, Ordering::Metis, numeric);
             let w = ch.forward_columns(&cols).expect("a supernodal factor");
             assert_eq!(w.n_cols(), cols.len());
             let d = rel_diff(&ch.gram(&w), &gram_by_solves(&ch, n, &cols));
