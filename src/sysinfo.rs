@@ -102,35 +102,114 @@ pub fn tool_version(cmd: &str, args: &[&str]) -> String {
         .unwrap_or_else(|| "unknown".into())
 }
 
-/// Measured double-precision FMA throughput of one core, GFLOP/s (AVX-512
-/// or AVX2 FMA when available, counting a fused multiply-add as 2 flops);
-/// NaN when neither is available.
-pub fn fma_peak_gflops_one_core() -> f64 {
+/// Independent FMA chains of the peak loop. A chain waits for its own
+/// last result (4 cycles on Zen 3 and on Sapphire Rapids), so with two FMA
+/// units 8 chains are needed to keep both busy; 12 leave a margin and fit
+/// the 16 AVX2 registers with the two operands.
+const CHAINS: usize = 12;
+
+/// The FMA loop's two rates on one core, GFLOP/s (a fused multiply-add
+/// counts as 2 flops).
+#[derive(Clone, Copy, Debug)]
+pub struct FmaPeak {
+    /// [`CHAINS`] independent chains: the throughput peak.
+    pub gflops: f64,
+    /// One chain: latency-bound, each FMA waits for the one before. The
+    /// ratio `gflops / one_chain_gflops` is the number of FMAs in flight
+    /// (units × latency, 8 on the machines measured so far); a ratio near
+    /// 1 would mean that the compiler merged the chains.
+    pub one_chain_gflops: f64,
+}
+
+/// Measured double-precision FMA throughput of one core (AVX-512 or AVX2
+/// FMA when available, counting a fused multiply-add as 2 flops), with the
+/// one-chain rate that checks it; NaN rates when neither is available.
+pub fn fma_peak_one_core() -> FmaPeak {
+    FmaPeak {
+        gflops: fma_rate(CHAINS),
+        one_chain_gflops: fma_rate(1),
+    }
+}
+
+/// Measured double-precision FMA throughput of `threads` cores running the
+/// loop at the same time (the sum of their rates), GFLOP/s: cores that
+/// share a power or frequency budget, or hyperthreads of one core, give
+/// less than `threads` times [`fma_peak_one_core`].
+pub fn fma_peak_gflops(threads: usize) -> f64 {
+    let threads = threads.max(1);
+    let start = std::sync::Barrier::new(threads);
+    std::thread::scope(|sc| {
+        let hs: Vec<_> = (0..threads)
+            .map(|_| {
+                sc.spawn(|| {
+                    start.wait();
+                    fma_rate(CHAINS)
+                })
+            })
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap_or(f64::NAN)).sum()
+    })
+}
+
+/// The FMA loop with `chains` (1 or [`CHAINS`]) independent accumulators
+/// on this thread, GFLOP/s; NaN without AVX-512 or AVX2 FMA.
+fn fma_rate(chains: usize) -> f64 {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: feature checked above.
-            return unsafe { fma_avx512() };
+            return unsafe {
+                if chains == 1 {
+                    fma_avx512::<1>()
+                } else {
+                    fma_avx512::<CHAINS>()
+                }
+            };
         }
         if std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("avx2")
         {
             // SAFETY: features checked above.
-            return unsafe { fma_avx2() };
+            return unsafe {
+                if chains == 1 {
+                    fma_avx2::<1>()
+                } else {
+                    fma_avx2::<CHAINS>()
+                }
+            };
         }
     }
+    let _ = chains;
     f64::NAN
+}
+
+/// Multiply-adds per chain: about 0.1 s for the 12 chains and 0.06 s for
+/// the one chain on the machines measured.
+const FMA_ITERS: u64 = 50_000_000;
+
+/// Distinct starting values, hidden from the optimiser, so that no two
+/// chains can be proven equal; every chain also reaches the result sink.
+/// The AVX2 loop before 2026-12-23 stored each chain into the same buffer,
+/// so only the last one was live and the compiler dropped the other
+/// eleven: it timed one latency-bound chain and counted twelve, which read
+/// 1.5x the throughput peak (76.6 against 51.2 GFLOP/s on an AMD EPYC,
+/// Zen 3). The AVX-512 loop summed all twelve and was not affected.
+fn starts<const N: usize>() -> [f64; N] {
+    let mut s = [0.0; N];
+    for (k, x) in s.iter_mut().enumerate() {
+        *x = 1e-3 * (k + 1) as f64;
+    }
+    std::hint::black_box(s)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn fma_avx512() -> f64 {
+unsafe fn fma_avx512<const N: usize>() -> f64 {
     use std::arch::x86_64::*;
-    let iters = 20_000_000u64;
-    let mut acc = [_mm512_set1_pd(0.0); 12];
-    let a = _mm512_set1_pd(0.999_999_9);
-    let b = _mm512_set1_pd(1e-9);
+    let mut acc = starts::<N>().map(|v| _mm512_set1_pd(v));
+    let a = _mm512_set1_pd(std::hint::black_box(0.999_999_9));
+    let b = _mm512_set1_pd(std::hint::black_box(1e-9));
     let t = Instant::now();
-    for _ in 0..iters {
+    for _ in 0..FMA_ITERS {
         for x in acc.iter_mut() {
             *x = _mm512_fmadd_pd(*x, a, b);
         }
@@ -141,30 +220,31 @@ unsafe fn fma_avx512() -> f64 {
         sink += _mm512_reduce_add_pd(x);
     }
     std::hint::black_box(sink);
-    (iters as f64 * 12.0 * 8.0 * 2.0) / dt / 1e9
+    (FMA_ITERS as f64 * N as f64 * 8.0 * 2.0) / dt / 1e9
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn fma_avx2() -> f64 {
+unsafe fn fma_avx2<const N: usize>() -> f64 {
     use std::arch::x86_64::*;
-    let iters = 20_000_000u64;
-    let mut acc = [_mm256_set1_pd(0.0); 12];
-    let a = _mm256_set1_pd(0.999_999_9);
-    let b = _mm256_set1_pd(1e-9);
+    let mut acc = starts::<N>().map(|v| _mm256_set1_pd(v));
+    let a = _mm256_set1_pd(std::hint::black_box(0.999_999_9));
+    let b = _mm256_set1_pd(std::hint::black_box(1e-9));
     let t = Instant::now();
-    for _ in 0..iters {
+    for _ in 0..FMA_ITERS {
         for x in acc.iter_mut() {
             *x = _mm256_fmadd_pd(*x, a, b);
         }
     }
     let dt = t.elapsed().as_secs_f64();
     let mut buf = [0.0; 4];
+    let mut sink = 0.0;
     for x in acc {
         _mm256_storeu_pd(buf.as_mut_ptr(), x);
+        sink += buf[0];
     }
-    std::hint::black_box(buf);
-    (iters as f64 * 12.0 * 4.0 * 2.0) / dt / 1e9
+    std::hint::black_box(sink);
+    (FMA_ITERS as f64 * N as f64 * 4.0 * 2.0) / dt / 1e9
 }
 
 #[cfg(test)]

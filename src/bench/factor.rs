@@ -187,11 +187,11 @@ fn label(n: Numeric) -> &'static str {
 }
 
 /// Prints the comparison: per loop the medians and spreads of the
-/// factorisation, its GFLOP/s against the FMA peak of `threads` cores
-/// (`peak1` per core, measured in this run), the CPU use, and the
-/// analysis/factorisation ratio; then the ratios of the pairs.
-pub fn print(c: &FactorComparison, threads: usize, peak1: f64) {
-    let peak = peak1 * threads as f64;
+/// factorisation, its GFLOP/s against the FMA peak of the run's threads
+/// (measured in this run), the CPU use, and the analysis/factorisation
+/// ratio; then the ratios of the pairs.
+pub fn print(c: &FactorComparison, p: &super::Peak) {
+    let peak = p.all();
     println!(
         "factorisation loops, box{} TET10 METIS ({} free DOFs, nnz(L) {:.1}M), {} interleaved runs each; GFLOP/s from each loop's own operation count:",
         c.n,
@@ -302,7 +302,7 @@ pub fn print(c: &FactorComparison, threads: usize, peak1: f64) {
             100.0 * share
         );
     }
-    print_ceiling(c, threads, peak1);
+    print_ceiling(c, p);
     let profiles: Vec<&fem::linsolve::NumericProfile> =
         c.runs.iter().filter_map(|r| r.profile.as_ref()).collect();
     if !profiles.is_empty() {
@@ -334,7 +334,8 @@ pub fn print(c: &FactorComparison, threads: usize, peak1: f64) {
 /// 256: rows × descendant width × column block) and on a square 4000³,
 /// on one thread and on `threads`, against the FMA peak; then the faster
 /// loop's factorisation rate as a share of the product's on `threads`.
-fn print_ceiling(c: &FactorComparison, threads: usize, peak1: f64) {
+fn print_ceiling(c: &FactorComparison, p: &super::Peak) {
+    let threads = p.threads;
     let shapes = [(7800, 2000, 256), (4000, 4000, 4000)];
     let mut best_par = 0.0f64;
     let mut parts = Vec::new();
@@ -344,8 +345,8 @@ fn print_ceiling(c: &FactorComparison, threads: usize, peak1: f64) {
         best_par = best_par.max(all);
         parts.push(format!(
             "{m}x{k}x{n}: {one:.1} GFLOP/s on 1 thread ({:.0}% of one core's peak), {all:.1} on {threads} ({:.0}%)",
-            100.0 * one / peak1,
-            100.0 * all / (peak1 * threads as f64)
+            100.0 * one / p.one,
+            100.0 * all / p.all()
         ));
     }
     let fastest = c

@@ -15,7 +15,7 @@ pub mod mixed;
 
 use std::time::Instant;
 
-use crate::sysinfo::{fma_peak_gflops_one_core, peak_memory_bytes};
+use crate::sysinfo::{fma_peak_gflops, fma_peak_one_core, peak_memory_bytes};
 
 use fem::bc::Constraints;
 use fem::linsolve::Ordering;
@@ -242,11 +242,66 @@ fn print_row(r: &BenchRow) {
     );
 }
 
+/// The FMA peak of this run, GFLOP/s: one core, and `threads` cores
+/// running the loop at the same time ([`crate::sysinfo::fma_peak_gflops`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Peak {
+    /// One core.
+    pub one: f64,
+    /// `threads` cores running the loop together (less than `threads` ×
+    /// `one` where the cores share a power or frequency budget).
+    pub together: f64,
+    /// Threads of the run.
+    pub threads: usize,
+}
+
+impl Peak {
+    /// Measures both rates now (each the best of three) and prints them
+    /// with the one-chain check.
+    fn measure(threads: usize) -> Self {
+        let one = (0..3)
+            .map(|_| fma_peak_one_core())
+            .max_by(|a, b| a.gflops.total_cmp(&b.gflops))
+            .expect("three measurements");
+        let together = (0..3)
+            .map(|_| fma_peak_gflops(threads))
+            .fold(f64::NAN, f64::max);
+        println!(
+            "  FMA peak: {:.1} GFLOP/s on one core, {together:.1} on {threads} at once; one dependent chain {:.1} ({:.1} FMAs in flight)",
+            one.gflops,
+            one.one_chain_gflops,
+            one.gflops / one.one_chain_gflops
+        );
+        Peak {
+            one: one.gflops,
+            together,
+            threads,
+        }
+    }
+
+    /// The peak that the percentages of `threads` threads are of: the
+    /// larger of `threads` × one core and the cores measured together,
+    /// so that a share of a busy or throttled machine does not read high.
+    pub fn all(&self) -> f64 {
+        (self.threads as f64 * self.one).max(self.together)
+    }
+
+    /// The larger of two measurements (a lower one means other processes
+    /// shared the cores).
+    fn max(self, o: Peak) -> Peak {
+        Peak {
+            one: self.one.max(o.one),
+            together: self.together.max(o.together),
+            threads: self.threads,
+        }
+    }
+}
+
 /// Runs the benchmark and prints a table.
 pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
     let threads = rayon::current_num_threads();
-    let peak1 = fma_peak_gflops_one_core();
-    println!("latchfem bench: {threads} threads; measured FMA peak {peak1:.1} GFLOP/s per core ({:.1} for {threads})", peak1 * threads as f64);
+    println!("latchfem bench: {threads} threads");
+    let peak1 = Peak::measure(threads);
     println!(
         "{:<22} {:>8} {:>7} {:>9} {:>10} {:>9} {:>9} {:>8} {:>8} {:>9}",
         "case",
@@ -287,18 +342,21 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
     )?;
     print_row(&big);
     println!(
-        "  factorisation: {:.1} GFLOP/s = {:.0}% of the measured {threads}-core FMA peak",
+        "  factorisation: {:.1} GFLOP/s = {:.0}% of the measured {threads}-core FMA peak ({threads} x one core)",
         big.flops / big.factorisation_s / 1e9,
-        100.0 * big.flops / big.factorisation_s / 1e9 / (peak1 * threads as f64)
+        100.0 * big.flops / big.factorisation_s / 1e9 / peak1.all()
     );
     if args.factor_repeats > 0 {
         let c = factor::compare(args.n, args.factor_repeats)?;
         // The peak again after the comparison: a lower figure means other
         // processes shared the cores; the larger one is the machine's.
-        let again = fma_peak_gflops_one_core();
+        let again = Peak::measure(threads);
         let peak = peak1.max(again);
-        println!("  FMA peak per core measured before/after: {peak1:.1}/{again:.1} GFLOP/s; {peak:.1} used");
-        factor::print(&c, threads, peak);
+        println!(
+            "  FMA peak measured before/after: {:.1}/{:.1} GFLOP/s on one core, {:.1}/{:.1} on {threads} at once; percentages are of {:.1} ({threads} x the larger one-core figure, or the cores together if higher)",
+            peak1.one, again.one, peak1.together, again.together, peak.all()
+        );
+        factor::print(&c, &peak);
     }
     if args.contact_pairs > 0 {
         contact::print(&contact::compare(args.contact_pairs)?);
@@ -348,8 +406,8 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
         );
         println!(
             "  factorisation: {gf:.1} GFLOP/s = {:.0}% of the measured {threads}-core FMA peak ({:.0}% of one core's)",
-            100.0 * gf / (peak1 * threads as f64),
-            100.0 * gf / peak1
+            100.0 * gf / peak1.all(),
+            100.0 * gf / peak1.one
         );
     }
     if let Some(p) = peak_memory_bytes() {
