@@ -9,7 +9,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-use latchfem::law::certify::{bounds, certify, ladder, Stop};
+use latchfem::law::certify::{bounds, certify, certify_deflections, ladder, Stop};
 use latchfem::law::request::{parse_material, parse_orientation};
 use latchfem::law::{LawError, LawRequest, MaterialChoice, Setup};
 
@@ -293,6 +293,33 @@ fn bound_contains_the_finer_solve_on_two_designs() {
             assert!(
                 change <= bound,
                 "design {name}, F = {f:e} N: the finer level moved by {change:e} m, beyond the bound {bound:e} m"
+            );
+        }
+    }
+}
+
+/// Goal: `fig9`'s path without the tangent loads (one load per force
+/// instead of F(1 − ε), F, F(1 + ε)) gives the same deflections on every
+/// level, and no tangents rather than made-up ones. Only the warm start of
+/// each load's active set differs; each load's set is converged and its
+/// recovery refined until the correction is below 1e-11 of z, so 1e-10
+/// relative covers the round-off (measured on the paper's design: 8e-15).
+#[test]
+fn deflections_without_the_tangent_loads_agree() {
+    let mut req = design_a(1e-12);
+    req.min_scale = ladder(1);
+    let with = certify(&req, &|_| {}).unwrap();
+    let without = certify_deflections(&req, &|_| {}).unwrap();
+    assert_eq!(with.tangent_n_per_m.len(), req.forces_n.len());
+    assert!(without.tangent_n_per_m.is_empty());
+    assert_eq!(with.levels.len(), without.levels.len());
+    for (a, b) in with.levels.iter().zip(&without.levels) {
+        assert_eq!(a.free_dofs, b.free_dofs);
+        for (x, y) in a.deflection_m.iter().zip(&b.deflection_m) {
+            assert!(
+                (x - y).abs() <= 1e-10 * x.abs(),
+                "s = {}: {x:e} m with the tangent loads, {y:e} m without",
+                a.scale
             );
         }
     }

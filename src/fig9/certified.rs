@@ -50,7 +50,7 @@ pub fn run(args: &Fig9Options, forces: &[f64], tolerance: f64) -> anyhow::Result
         None => eprintln!("fig9: {m}"),
     };
     let t0 = std::time::Instant::now();
-    let cert = certify::certify(&req, &progress)?;
+    let cert = certify::certify_deflections(&req, &progress)?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }

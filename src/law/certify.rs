@@ -106,7 +106,8 @@ pub struct Certified {
     /// Bound of each force's deflection at the finest level, m (None with
     /// fewer than three levels).
     pub bound_m: Vec<Option<f64>>,
-    /// Tangent dF/dδ at each force on the finest level, N/m.
+    /// Tangent dF/dδ at each force on the finest level, N/m (empty when
+    /// the tangents were not asked for: [`certify_deflections`]).
     pub tangent_n_per_m: Vec<f64>,
     /// Why it stopped.
     pub stop: Stop,
@@ -165,11 +166,13 @@ pub fn level_bound(coarse: f64, base: f64, fine: f64) -> f64 {
     remaining_change(coarse, base, fine).max(d1).max(d2)
 }
 
-/// Solves one level at the forces and at F(1 ± ε) for the tangent (solves
-/// only: one factorisation per level). Returns the level and the tangents.
+/// Solves one level at the forces and, with `tangents`, at F(1 ± ε) for
+/// the tangent (solves only: one factorisation per level). Returns the
+/// level and the tangents (empty without `tangents`).
 fn solve_level(
     req: &LawRequest,
     mesh: &DesignMesh,
+    tangents: bool,
     progress: &dyn Fn(&str),
 ) -> anyhow::Result<(Level, Vec<f64>)> {
     let mreq = mesh.request();
@@ -199,16 +202,21 @@ fn solve_level(
         .with_context(|| format!("building the contact model of level s = {:.3}", mesh.scale))?;
     // Every force and its tangent's F(1 ± ε), in ascending order (each
     // load warm-starts from the one before), solved as one batch.
-    let loads: Vec<f64> = req
-        .forces_n
-        .iter()
-        .flat_map(|&f| [f * (1.0 - TANGENT_STEP), f, f * (1.0 + TANGENT_STEP)])
-        .collect();
+    let per = if tangents { 3 } else { 1 };
+    let loads: Vec<f64> = if tangents {
+        req.forces_n
+            .iter()
+            .flat_map(|&f| [f * (1.0 - TANGENT_STEP), f, f * (1.0 + TANGENT_STEP)])
+            .collect()
+    } else {
+        req.forces_n.clone()
+    };
     progress(&format!(
-        "s = {:.2}: {} loads ({} forces and their tangents)",
+        "s = {:.2}: {} loads ({} forces{})",
         mesh.scale,
         loads.len(),
-        req.forces_n.len()
+        req.forces_n.len(),
+        if tangents { " and their tangents" } else { "" }
     ));
     let t_sweep = Instant::now();
     let solved = model.solve_total_forces(&ls, &loads)?;
@@ -217,19 +225,24 @@ fn solve_level(
     let mut solves = Vec::new();
     let mut tan = Vec::new();
     for (k, &f) in req.forces_n.iter().enumerate() {
-        let mut dk = [0.0; 3];
-        for (q, r) in solved[3 * k..3 * k + 3].iter().enumerate() {
-            dk[q] = crate::scene::deflection(&ls, &r.u)?
-                .context("the design scene has a deflection")?;
+        let mine = &solved[per * k..per * k + per];
+        let mut dk = Vec::with_capacity(per);
+        for r in mine {
+            dk.push(
+                crate::scene::deflection(&ls, &r.u)?
+                    .context("the design scene has a deflection")?,
+            );
         }
-        let r = &solved[3 * k + 1];
+        let r = &mine[per / 2];
         solves.push(ForceSolve {
             deflection_centre_m: crate::scene::centre_deflection(&ls, &r.u)?,
             summary: r.summary.clone(),
             solve_s: r.time_s,
         });
-        d.push(dk[1]);
-        tan.push(2.0 * TANGENT_STEP * f / (dk[2] - dk[0]));
+        d.push(dk[per / 2]);
+        if tangents {
+            tan.push(2.0 * TANGENT_STEP * f / (dk[2] - dk[0]));
+        }
     }
     drop(solved);
     let elastic = super::design::contact_elastic(&req.material)?;
@@ -269,8 +282,26 @@ fn solve_level(
     Ok((level, tan))
 }
 
-/// Solves levels until the bounds meet the tolerance (or cannot).
+/// Solves levels until the bounds meet the tolerance (or cannot), with
+/// the tangent dF/dδ at every force (three loads per force).
 pub fn certify(req: &LawRequest, progress: &dyn Fn(&str)) -> anyhow::Result<Certified> {
+    certify_levels(req, true, progress)
+}
+
+/// [`certify`] without the tangents: one load per force, for callers
+/// that use only the deflections and their bounds (`latchfem fig9`). The
+/// deflections and bounds are the same as [`certify`]'s to the contact
+/// solver's tolerance: each load's active set is converged, whatever load
+/// it started from.
+pub fn certify_deflections(req: &LawRequest, progress: &dyn Fn(&str)) -> anyhow::Result<Certified> {
+    certify_levels(req, false, progress)
+}
+
+fn certify_levels(
+    req: &LawRequest,
+    tangents: bool,
+    progress: &dyn Fn(&str),
+) -> anyhow::Result<Certified> {
     if !(req.min_scale > 0.0 && req.min_scale <= ladder(0)) {
         // Callers that skip LawRequest::validate get the same typed error
         // instead of an empty ladder.
@@ -304,7 +335,7 @@ pub fn certify(req: &LawRequest, progress: &dyn Fn(&str)) -> anyhow::Result<Cert
         if scale < req.min_scale * (1.0 - 1e-9) {
             break Stop::FinestScale(ladder(k - 1));
         }
-        match solve_level(req, &mesh_at(scale), progress) {
+        match solve_level(req, &mesh_at(scale), tangents, progress) {
             Ok((l, t)) => {
                 levels.push(l);
                 tangent = t;
