@@ -20,7 +20,11 @@ use crate::system::{Precision, ReducedSystem, Solution};
 pub struct Timings {
     /// Element checks, pattern and stiffness assembly, s.
     pub assembly: f64,
-    /// Reduced pattern and symbolic analysis (ordering), s.
+    /// Reduced pattern and symbolic analysis (ordering), s. The stiffness
+    /// values are assembled while the analysis runs (it needs only the
+    /// pattern; METIS runs on one thread): this is the wall time that the
+    /// two together took beyond `assembly`, so that the phases add up to
+    /// the wall time.
     pub analysis: f64,
     /// Numeric factorisation, s.
     pub factorisation: f64,
@@ -84,16 +88,28 @@ impl StaticModel {
         check_cells(mesh)?;
         check_rigid_modes(mesh, &constraints, &setup.supports)?;
         let asm = Assembler::new(mesh, &setup.couplings);
-        let k = asm.stiffness(mesh, material)?;
-        t.assembly = t0.elapsed().as_secs_f64();
-        let t1 = Instant::now();
+        let pattern_s = t0.elapsed().as_secs_f64();
         // The f32 factor is made by faer's loop, on faer's structure.
         let mut analysis = setup.analysis.clone();
         if setup.precision == Precision::Mixed {
             analysis.numeric = crate::linsolve::Numeric::Faer;
         }
-        let mut sys = ReducedSystem::new(&asm.pattern, &constraints, &mesh.node_tags, &analysis)?;
-        t.analysis = t1.elapsed().as_secs_f64();
+        // The stiffness values and the analysis of the pattern, together:
+        // the ordering keeps one thread, the assembly's cells the others.
+        let t1 = Instant::now();
+        let (k, sys) = rayon::join(
+            || {
+                let ts = Instant::now();
+                asm.stiffness(mesh, material)
+                    .map(|k| (k, ts.elapsed().as_secs_f64()))
+            },
+            || ReducedSystem::new(&asm.pattern, &constraints, &mesh.node_tags, &analysis),
+        );
+        let both = t1.elapsed().as_secs_f64();
+        let (k, stiffness_s) = k?;
+        let mut sys = sys?;
+        t.assembly = pattern_s + stiffness_s;
+        t.analysis = (both - stiffness_s).max(0.0);
         let t2 = Instant::now();
         let mut values = sys.reduced_values(&k);
         modify(&sys, &mut values);
