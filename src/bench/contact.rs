@@ -33,6 +33,9 @@ pub struct Pair {
     pub trailing_phases: Vec<(String, f64)>,
     /// The elasticity run's phases, s.
     pub elasticity_phases: Vec<(String, f64)>,
+    /// Nonzeros of the Cholesky factor: contact, trailing block,
+    /// elasticity.
+    pub factor_nnz: [usize; 3],
 }
 
 /// The comparison.
@@ -70,11 +73,19 @@ pub(super) fn held(ls: &LoadedScene) -> anyhow::Result<LoadedScene> {
     Ok(scene::from_scene(sc, &ls.path)?)
 }
 
-fn timed(ls: &LoadedScene) -> anyhow::Result<(f64, Vec<(String, f64)>, usize)> {
+/// A whole run: wall time, s; phases, s; free DOFs; nnz(L).
+type Timed = (f64, Vec<(String, f64)>, usize, usize);
+
+fn timed(ls: &LoadedScene) -> anyhow::Result<Timed> {
     let t = Instant::now();
     let (r, _) = scene::run(ls)?;
     let dt = t.elapsed().as_secs_f64();
-    Ok((dt, r.timings_s.into_iter().collect(), r.free_dofs))
+    Ok((
+        dt,
+        r.timings_s.into_iter().collect(),
+        r.free_dofs,
+        r.factor_nnz,
+    ))
 }
 
 /// The contact scene with the condensation of the candidates' trailing
@@ -99,9 +110,9 @@ pub fn compare(pairs: usize) -> anyhow::Result<Comparison> {
     let mut out = Vec::new();
     let mut free_dofs = 0;
     for _ in 0..pairs {
-        let (contact_s, contact_phases, n) = timed(&ls)?;
-        let (trailing_s, trailing_phases, _) = timed(&tb)?;
-        let (elasticity_s, elasticity_phases, _) = timed(&el)?;
+        let (contact_s, contact_phases, n, nc) = timed(&ls)?;
+        let (trailing_s, trailing_phases, _, nt) = timed(&tb)?;
+        let (elasticity_s, elasticity_phases, _, ne) = timed(&el)?;
         free_dofs = n;
         out.push(Pair {
             contact_s,
@@ -110,6 +121,7 @@ pub fn compare(pairs: usize) -> anyhow::Result<Comparison> {
             contact_phases,
             trailing_phases,
             elasticity_phases,
+            factor_nnz: [nc, nt, ne],
         });
     }
     Ok(Comparison {
@@ -136,6 +148,14 @@ pub fn print(c: &Comparison) {
             .collect::<Vec<_>>()
             .join(", ")
     };
+    if let Some(p) = c.pairs.first() {
+        println!(
+            "  nnz(L): contact {:.1}M, trailing block {:.1}M, elasticity {:.1}M",
+            p.factor_nnz[0] as f64 / 1e6,
+            p.factor_nnz[1] as f64 / 1e6,
+            p.factor_nnz[2] as f64 / 1e6
+        );
+    }
     for (i, p) in c.pairs.iter().enumerate() {
         println!(
             "  run {}: contact {:.2} s ({}); contact, trailing block {:.2} s ({}); elasticity {:.2} s ({}): ratios {:.2} and {:.2}",

@@ -302,6 +302,9 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
     let threads = rayon::current_num_threads();
     println!("latchfem bench: {threads} threads");
     let peak1 = Peak::measure(threads);
+    // The best peak measured so far in the run (the percentages after the
+    // factorisation comparison use both measurements).
+    let mut best = peak1;
     println!(
         "{:<22} {:>8} {:>7} {:>9} {:>10} {:>9} {:>9} {:>8} {:>8} {:>9}",
         "case",
@@ -352,6 +355,7 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
         // processes shared the cores; the larger one is the machine's.
         let again = Peak::measure(threads);
         let peak = peak1.max(again);
+        best = peak;
         println!(
             "  FMA peak measured before/after: {:.1}/{:.1} GFLOP/s on one core, {:.1}/{:.1} on {threads} at once; percentages are of {:.1} ({threads} x the larger one-core figure, or the cores together if higher)",
             peak1.one, again.one, peak1.together, again.together, peak.all()
@@ -406,8 +410,8 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
         );
         println!(
             "  factorisation: {gf:.1} GFLOP/s = {:.0}% of the measured {threads}-core FMA peak ({:.0}% of one core's)",
-            100.0 * gf / peak1.all(),
-            100.0 * gf / peak1.one
+            100.0 * gf / best.all(),
+            100.0 * gf / best.one
         );
     }
     if let Some(p) = peak_memory_bytes() {
