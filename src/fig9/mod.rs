@@ -431,7 +431,12 @@ fn print_table(s: &Fig9Summary) {
     let times: Vec<String> = s
         .timings_s
         .iter()
-        .map(|(k, v)| format!("{k} {v:.2} s"))
+        .map(|(k, v)| match k.as_str() {
+            // The levels' gmsh times as recorded when each mesh was made:
+            // a cached mesh costs nothing in this run (not in the total).
+            "meshing" => format!("meshing {v:.2} s (gmsh, when the meshes were made)"),
+            _ => format!("{k} {v:.2} s"),
+        })
         .collect();
     println!("times: {}", times.join(", "));
     if let (Some(t), Some(ok)) = (s.tolerance, s.certified_to_tolerance) {
