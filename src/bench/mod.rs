@@ -9,6 +9,7 @@
 //! one on the box; [`contact`] one contact load with the elasticity solve
 //! of the same mesh.
 
+pub mod certified;
 pub mod contact;
 pub mod factor;
 pub mod mixed;
@@ -41,6 +42,9 @@ pub struct BenchOptions {
     pub fig9_mesh: crate::study::MeshSpec,
     /// Skip the Fig. 9 sweep.
     pub no_fig9: bool,
+    /// Tolerances of the certified Fig. 9 path ([`certified`]), in the
+    /// order given; empty skips it.
+    pub fig9_certified: Vec<f64>,
     /// Mesh cache of the Fig. 9 sweep.
     pub mesh_dir: std::path::PathBuf,
     /// Interleaved pairs of runs (faer's loop, tree-parallel loop) of the
@@ -414,6 +418,9 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
             100.0 * gf / best.one
         );
     }
+    for &tol in &args.fig9_certified {
+        certified::run_and_print(tol, &args.mesh_dir)?;
+    }
     if let Some(p) = peak_memory_bytes() {
         println!(
             "  peak resident memory of the run: {:.2} GB",
@@ -434,6 +441,7 @@ mod tests {
             no_compare: true,
             fig9_mesh: crate::study::parse_fig9_mesh(crate::study::FIG9_MESH).unwrap(),
             no_fig9: true,
+            fig9_certified: Vec::new(),
             mesh_dir: "unused".into(),
             factor_repeats: 0,
             contact_pairs: 0,

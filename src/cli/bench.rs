@@ -27,6 +27,11 @@ pub struct BenchArgs {
     /// Skip the Fig. 9 sweep.
     #[arg(long)]
     pub no_fig9: bool,
+    /// Tolerances at which the certified Fig. 9 path runs as `latchfem fig9
+    /// --tolerance TOL` does (issue 16, target 2: 1% in 2 s, 0.1% in 20
+    /// s), comma-separated, or "none".
+    #[arg(long, default_value = "1e-2,1e-3")]
+    pub fig9_certified: String,
     /// Mesh cache of the Fig. 9 sweep.
     #[arg(long, default_value = "out/verify/meshes")]
     pub mesh_dir: std::path::PathBuf,
@@ -61,6 +66,8 @@ impl From<&BenchArgs> for BenchOptions {
             no_compare: a.no_compare,
             fig9_mesh: a.fig9_mesh,
             no_fig9: a.no_fig9,
+            // Parsed (and refused with a typed message) in `run`.
+            fig9_certified: Vec::new(),
             mesh_dir: a.mesh_dir.clone(),
             factor_repeats: a.factor_repeats,
             contact_pairs: a.contact_pairs,
@@ -72,8 +79,10 @@ impl From<&BenchArgs> for BenchOptions {
 
 /// Runs `latchfem bench`.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
-    let opts = BenchOptions::from(args);
-    // A bad mesh in --mixed is refused before any benchmark runs.
+    let mut opts = BenchOptions::from(args);
+    // A bad mesh in --mixed or tolerance in --fig9-certified is refused
+    // before any benchmark runs.
     opts.mixed_meshes()?;
+    opts.fig9_certified = crate::bench::certified::parse_tolerances(&args.fig9_certified)?;
     bench::run(&opts)
 }
