@@ -71,7 +71,7 @@ pub fn run_and_print(tolerance: f64, mesh_dir: &std::path::Path) -> anyhow::Resu
             .cloned()
             .fold(f64::INFINITY, f64::min);
         println!(
-            "  s = {:.2}: {} free DOFs, nnz(L) {:.1}M, {:.1} elements per half-width at worst: {:.2} s (assembly {:.2}, analysis {:.2}, factorisation {:.2}, condensed {:.2}, loads {:.2})",
+            "  s = {:.2}: {} free DOFs, nnz(L) {:.1}M, {:.1} elements per half-width at worst: {:.2} s (assembly {:.2}, analysis {:.2}, factorisation {:.2} at {}, condensed {:.2}, loads {:.2})",
             l.scale,
             l.free_dofs,
             l.factor_nnz as f64 / 1e6,
@@ -80,6 +80,10 @@ pub fn run_and_print(tolerance: f64, mesh_dir: &std::path::Path) -> anyhow::Resu
             ph("assembly"),
             ph("analysis"),
             ph("factorisation"),
+            l.factor_flops.map_or("-".into(), |f| format!(
+                "{:.1} GFLOP/s",
+                f / ph("factorisation") / 1e9
+            )),
             ph("condensed"),
             ph("sweep"),
         );

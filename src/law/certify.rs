@@ -34,6 +34,10 @@ pub struct Level {
     pub free_dofs: usize,
     /// Nonzeros of the Cholesky factor.
     pub factor_nnz: usize,
+    /// Operations of its numeric factorisation (None in levels recorded
+    /// before it was kept).
+    #[serde(default)]
+    pub factor_flops: Option<f64>,
     /// Inner size h_ci, m.
     pub h_inner_m: f64,
     /// Outer size h_c, m.
@@ -258,6 +262,7 @@ fn solve_level(
         scale: mesh.scale,
         free_dofs: model.solver.n_free(),
         factor_nnz: model.solver.stats().nnz_l,
+        factor_flops: Some(model.solver.stats().flops),
         h_inner_m: mesh.h_inner(),
         h_outer_m: mesh.h_outer(),
         edge_elements: edge,
