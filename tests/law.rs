@@ -324,3 +324,45 @@ fn deflections_without_the_tangent_loads_agree() {
         }
     }
 }
+
+/// Goal: the mesh cache stays sound when threads of one process mesh the
+/// same level at once (tests run concurrently; this raced on 2026-12-23:
+/// the threads shared one temporary file name, and one renamed the other's
+/// file away). Four threads ask for one small mesh; every call must
+/// succeed with the same cached file, and no temporary file may remain.
+/// No tolerances: the checks are exact.
+#[test]
+fn concurrent_calls_mesh_the_same_level_safely() {
+    use latchfem::study::{ensure, MeshRequest, SceneKind};
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("concurrent-meshes");
+    let _ = std::fs::remove_dir_all(&dir);
+    let req = MeshRequest {
+        scene: SceneKind::PlaneQuarter,
+        order: 1,
+        params: [("hc", "2e-6"), ("g", "0.5"), ("hf", "10e-6"), ("nz", "2")]
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect(),
+    };
+    let paths: Vec<PathBuf> = std::thread::scope(|sc| {
+        let hs: Vec<_> = (0..4)
+            .map(|_| sc.spawn(|| ensure(&req, &dir, "the concurrent test mesh").map(|p| p.0)))
+            .collect();
+        hs.into_iter()
+            .map(|h| {
+                h.join()
+                    .expect("no panic")
+                    .expect("every call meshes or finds the mesh")
+            })
+            .collect()
+    });
+    assert!(paths.iter().all(|p| p == &paths[0]), "{paths:?}");
+    assert!(paths[0].is_file());
+    let left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "temporary files left: {left:?}");
+}

@@ -204,8 +204,9 @@ fn solve_level(
     progress(&format!("factorising s = {:.2}", mesh.scale));
     let mut model = crate::scene::contact_model_for(&ls, Some(fmax))
         .with_context(|| format!("building the contact model of level s = {:.3}", mesh.scale))?;
-    // Every force and its tangent's F(1 ± ε), in ascending order (each
-    // load warm-starts from the one before), solved as one batch.
+    // Every force (with `tangents`, between its F(1 − ε) and F(1 + ε)),
+    // in ascending order (each load warm-starts from the one before),
+    // solved as one batch.
     let per = if tangents { 3 } else { 1 };
     let loads: Vec<f64> = if tangents {
         req.forces_n

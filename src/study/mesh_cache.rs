@@ -88,8 +88,13 @@ pub fn ensure(req: &MeshRequest, dir: &Path, label: &str) -> anyhow::Result<(Pat
     let time_path = path.with_extension("time");
     let script = super::scenes::data_dir()?.join("scripts/mesh.sh");
     // Written to a temporary name and renamed when complete, so that a
-    // killed run leaves no half-written mesh in the cache.
-    let tmp = path.with_extension(format!("tmp{}.msh", std::process::id()));
+    // killed run leaves no half-written mesh in the cache. The name is
+    // unique per call, not only per process: two threads of one process
+    // (tests run concurrently) meshing the same level must not write, or
+    // rename away, each other's file.
+    static CALL: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let call = CALL.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = path.with_extension(format!("tmp{}-{call}.msh", std::process::id()));
     let mut cmd = std::process::Command::new("bash");
     cmd.arg(&script)
         .arg("custom")
