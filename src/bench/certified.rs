@@ -37,6 +37,7 @@ pub fn run_and_print(tolerance: f64, mesh_dir: &std::path::Path) -> anyhow::Resu
         penalty_factor: None,
         tolerance,
         mesh_dir: mesh_dir.to_path_buf(),
+        // `certified::run` writes nothing (`run_and_write` would write here).
         out: std::env::temp_dir(),
     };
     let s = crate::fig9::certified::run(&opts, &crate::fig9::DEFAULT_FORCES_N, tolerance)?;

@@ -58,31 +58,32 @@ pub struct BenchArgs {
     pub mixed: String,
 }
 
-impl From<&BenchArgs> for BenchOptions {
-    fn from(a: &BenchArgs) -> Self {
-        BenchOptions {
+impl TryFrom<&BenchArgs> for BenchOptions {
+    type Error = anyhow::Error;
+
+    /// The options, with `--fig9-certified` parsed; a bad tolerance (or a
+    /// bad mesh in `--mixed`) is an error naming the flag, before any
+    /// benchmark runs.
+    fn try_from(a: &BenchArgs) -> anyhow::Result<Self> {
+        let opts = BenchOptions {
             n: a.n,
             n_compare: a.n_compare,
             no_compare: a.no_compare,
             fig9_mesh: a.fig9_mesh,
             no_fig9: a.no_fig9,
-            // Parsed (and refused with a typed message) in `run`.
-            fig9_certified: Vec::new(),
+            fig9_certified: crate::bench::certified::parse_tolerances(&a.fig9_certified)?,
             mesh_dir: a.mesh_dir.clone(),
             factor_repeats: a.factor_repeats,
             contact_pairs: a.contact_pairs,
             sweep_pairs: a.sweep_pairs,
             mixed: a.mixed.clone(),
-        }
+        };
+        opts.mixed_meshes()?;
+        Ok(opts)
     }
 }
 
 /// Runs `latchfem bench`.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
-    let mut opts = BenchOptions::from(args);
-    // A bad mesh in --mixed or tolerance in --fig9-certified is refused
-    // before any benchmark runs.
-    opts.mixed_meshes()?;
-    opts.fig9_certified = crate::bench::certified::parse_tolerances(&args.fig9_certified)?;
-    bench::run(&opts)
+    bench::run(&BenchOptions::try_from(args)?)
 }
