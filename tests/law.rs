@@ -261,12 +261,14 @@ fn gate_exit_status_both_ways_and_law_csv_feeds_the_latch_model() {
 /// (from s = 2, 1.41, 1) must contain the change to the finer level
 /// s = 0.71: |δ(0.71) − δ(1)| ≤ bound(1) at every force. (This test
 /// found the plain remaining change too optimistic on design A at 3 mN,
-/// see `law::certify::level_bound`.) Measured on 2026-12-18: A 1 mN bound
-/// 4.4 pm, change 2.9 pm; A 3 mN 5.9 pm, 3.1 pm; B 2 mN 6.0 pm, 2.6 pm;
-/// B 8 mN 33 pm, 2.8 pm. The finer level
-/// has half the cross-section's element area and √2 × the layers, so its
-/// own error is below that of s = 1 and the change estimates the error of
-/// s = 1 from below; no extra tolerance is added to the bound.
+/// see `law::certify::level_bound`, and a layer law without a new layer
+/// on every level, see `law::design::DesignMesh::layers`.) Measured on
+/// 2026-12-23 (1, 2, 3 and 4 layers on s = 2 … 0.71): A 1 mN bound 5.4
+/// pm, change 3.2 pm; A 3 mN 30 pm, 3.8 pm; B 2 mN 45 pm, 2.8 pm; B 8 mN
+/// 71 pm, 4.8 pm. The finer level has half the cross-section's element
+/// area and one more layer, so its own error is below that of s = 1 and
+/// the change estimates the error of s = 1 from below; no extra tolerance
+/// is added to the bound.
 #[test]
 fn bound_contains_the_finer_solve_on_two_designs() {
     for (name, mut req) in [("A", design_a(1e-12)), ("B", design_b(1e-12))] {

@@ -23,13 +23,17 @@
 //! The growth factors are upper envelopes of what was measured on the
 //! project's machine (2026-12-18, two-core VM, faer supernodal Cholesky,
 //! METIS, law levels with 6/s axial layers, so the DOFs grow 1.7-2.9x a
-//! level), level to level (`law.json` of each run):
+//! level; the last row 2026-12-23 on the AMD host with the layer law of
+//! `law::design::DesignMesh::layers`, 1, 2, 3, 4 layers: the DOFs grow
+//! 2.5-3.1x a level), level to level (`law.json` or `fig9.json` of each
+//! run):
 //!
 //! | design | levels (s) | peak RSS ratios | wall-time ratios |
 //! |---|---|---|---|
 //! | the six designs of examples/campaign (symmetric, 5 and 10 mN) | 2 → 1.41 → 1 (→ 0.71) | 1.66-1.99, 1.91-2.64, 3.75 | 1.22-1.51, 1.48-2.04, 4.50 |
 //! | r = 40 µm, a = 22.8 µm, 0.5, 5, 10 mN, two-body | 2 → … → 0.5 | 2.64, 3.59, 3.31, 3.94 | 1.65, 2.83, 3.41, 8.19 |
 //! | r = 40 µm, a = 25 and 100 µm, the 8 Fig. 9 forces, two-body | 2 → 1.41 → 1 | 2.83-3.26, 3.53-3.73 | 2.67-4.18, 2.69-5.41 |
+//! | r = 40 µm, a = 22.8 µm, the 8 Fig. 9 forces, two-body (`fig9 --tolerance 1e-3`) | 2 → … → 0.71 | 3.77, 3.35, 2.94 | 3.95, 3.50, 3.84 |
 //!
 //! The peak grows with the factor, nnz(L), and the time with its flops,
 //! faster on the finer levels. `tests/campaign.rs` checks that every

@@ -13,11 +13,12 @@
 //! | growth g | 0.25 | 0.25 |
 //! | far size h_f | 5 µm | r / 8 |
 //! | contact strip w_c | 6 µm | 0.15 r (at least 4 d_c) |
-//! | layers per half length | 18 at 22.8 µm | 6 √(a / 22.8 µm) (see [`LAYERS_AT_DEFAULT_LENGTH`]) |
+//! | layers per half length | 18 at 22.8 µm | 3 √(a / 22.8 µm) at s = 1 (see [`DesignMesh::layers`]) |
 //!
 //! Level s of the family scales every cross-section size by s (s < 1 is
 //! finer; s = 1 is the certified law) and the number of axial layers by
-//! 1/s, so that the family is self-similar along the axis too.
+//! about 1/s, and by at least one layer per level, so that every step of
+//! the ladder refines along the axis too.
 
 use std::path::Path;
 
@@ -44,14 +45,15 @@ pub const FAR_OVER_R: f64 = 0.125;
 /// Contact strip half-width over the radius (6 µm / 40 µm).
 pub const STRIP_OVER_R: f64 = 0.15;
 /// Layers per half length at the paper's length on level s = 1 (level s
-/// has 6/s: the family refines along the axis too, so that the bound of
-/// [`super::certify`] sees the axial error). Measured on the plane-quarter
-/// s = 1 mesh of the paper's design at 0.5, 5 and 10 mN (2026-12-18):
-/// 5 layers differ from 18 by 3.1e-5, 9e-6 and 4.3e-6 relative, 9 layers
-/// by 1.1e-5, 1.2e-6 and 8e-7, at 1/17 of the factorisation time.
-pub const LAYERS_AT_DEFAULT_LENGTH: f64 = 6.0;
-/// Fewest layers per half length on any level.
-pub const LAYERS_MIN: f64 = 3.0;
+/// has about 3/s, see [`DesignMesh::layers`]). The axial error is small
+/// and costly to remove: on the s = 1 cross-section of the paper's design
+/// (pair-quarter, 2026-12-23), 3 layers differ from 12 by at most 1.4e-4
+/// relative over the 8 Fig. 9 forces (8.3e-5 at 5 mN), 4 layers by 4.9e-5
+/// and 6 layers by 2.2e-5, for 1.7e10, 3.6e10, 1.1e11 and 6.0e11
+/// factorisation operations (the factor of an extruded mesh grows with
+/// the cube of its planes). Until 2026-12-23 the family had 6/s layers
+/// and at least 3 (160,349 free DOFs at s = 1, now 84,365).
+pub const LAYERS_AT_DEFAULT_LENGTH: f64 = 3.0;
 
 /// The isotropic stand-in of the line contact (Eq. (3), Hertz, Johnson):
 /// (E, ν), or a crystal's plane-strain modulus E' (contact normal y,
@@ -141,11 +143,32 @@ impl DesignMesh {
         b / self.size_at(b)
     }
 
+    /// Ladder index k of the level (s = 2·2^(−k/2), rounded to the
+    /// nearest step).
+    pub fn ladder_index(&self) -> usize {
+        (2.0 * (2.0 / self.scale).log2()).round().max(0.0) as usize
+    }
+
+    /// Layers per half length: ⌊c·2^(k/2)/2⌋ on ladder index k (about c/s,
+    /// with c = [`LAYERS_AT_DEFAULT_LENGTH`]·√(a / 22.8 µm)), but at least
+    /// one more than on level k − 1 and at least 1. The paper's design has
+    /// 1, 2, 3, 4, 6, 8 layers on s = 2, 1.41, 1, 0.71, 0.5, 0.35. The
+    /// floor of one more layer per level keeps the axial error falling on
+    /// every step, so that the three levels of [`super::certify`] see it:
+    /// with 3/s layers but at least 3, design A of tests/law.rs (2, 2, 2
+    /// and 3 layers) moved by 5.5 pm from s = 1 to 0.71 against a bound of
+    /// 5.3 pm at 1 mN.
+    pub fn layers(&self) -> usize {
+        let c = LAYERS_AT_DEFAULT_LENGTH * (self.length / DEFAULT_LENGTH_M).sqrt();
+        (0..=self.ladder_index()).fold(0, |prev, k| {
+            let n = (c * 2f64.powf(k as f64 / 2.0) / 2.0).floor() as usize;
+            n.max(prev + 1)
+        })
+    }
+
     /// The halfcyl.geo parameters.
     pub fn request(&self) -> MeshRequest {
-        let nz = (LAYERS_AT_DEFAULT_LENGTH / self.scale * (self.length / DEFAULT_LENGTH_M).sqrt())
-            .round()
-            .max(LAYERS_MIN);
+        let nz = self.layers() as f64;
         let wc = (STRIP_OVER_R * self.radius).max(4.0 * self.plateau());
         let p: Vec<(&str, f64)> = vec![
             ("r", self.radius),
@@ -311,5 +334,53 @@ pub fn scene(req: &LawRequest, kind: SceneKind, mesh: &Path) -> Scene {
             radius: r,
             length: a,
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mesh(scale: f64, length: f64) -> DesignMesh {
+        DesignMesh {
+            scale,
+            b_min: 36e-9,
+            b_max: 355e-9,
+            radius: 40e-6,
+            length,
+            scene: SceneKind::PairQuarter,
+        }
+    }
+
+    /// Goal: the layer law of [`DesignMesh::layers`] as documented: the
+    /// paper's design has 1, 2, 3, 4, 6, 8 layers on the first six levels,
+    /// and every design gains at least one layer per level (short, the
+    /// paper's, long), so that each step refines along the axis. Integer
+    /// counts: exact.
+    #[test]
+    fn layers_grow_on_every_level() {
+        let paper: Vec<usize> = (0..6)
+            .map(|k| mesh(crate::law::certify::ladder(k), DEFAULT_LENGTH_M).layers())
+            .collect();
+        assert_eq!(paper, [1, 2, 3, 4, 6, 8]);
+        for length in [5e-6, 10e-6, 15e-6, DEFAULT_LENGTH_M, 100e-6] {
+            let n: Vec<usize> = (0..7)
+                .map(|k| mesh(crate::law::certify::ladder(k), length).layers())
+                .collect();
+            assert!(n[0] >= 1, "a = {length:e} m: {n:?}");
+            assert!(n.windows(2).all(|w| w[1] > w[0]), "a = {length:e} m: {n:?}");
+            for (k, &nk) in n.iter().enumerate() {
+                assert_eq!(
+                    mesh(crate::law::certify::ladder(k), length).ladder_index(),
+                    k
+                );
+                let c = LAYERS_AT_DEFAULT_LENGTH * (length / DEFAULT_LENGTH_M).sqrt();
+                let law = (c / crate::law::certify::ladder(k)).floor() as usize;
+                assert!(
+                    nk >= law,
+                    "a = {length:e} m, k = {k}: {nk} below c/s = {law}"
+                );
+            }
+        }
     }
 }
