@@ -303,6 +303,26 @@ pub fn certify_deflections(req: &LawRequest, progress: &dyn Fn(&str)) -> anyhow:
     certify_levels(req, false, progress)
 }
 
+/// The mesh of the level of size scale `scale` of `req`'s family: the
+/// size law of [`super::design`] for its smallest and largest Hertz
+/// half-widths.
+pub fn level_mesh(req: &LawRequest, scale: f64) -> Result<DesignMesh, super::LawError> {
+    let elastic = super::design::contact_elastic(&req.material)?;
+    let bs: Vec<f64> = req
+        .forces_n
+        .iter()
+        .map(|&f| super::design::half_width(&elastic, req.radius_m, req.length_m, f))
+        .collect::<Result<_, _>>()?;
+    Ok(DesignMesh {
+        scale,
+        b_min: bs.iter().cloned().fold(f64::INFINITY, f64::min),
+        b_max: bs.iter().cloned().fold(0.0, f64::max),
+        radius: req.radius_m,
+        length: req.length_m,
+        scene: scene_kind(req)?,
+    })
+}
+
 fn certify_levels(
     req: &LawRequest,
     tangents: bool,
@@ -318,21 +338,8 @@ fn certify_levels(
         }
         .into());
     }
-    let elastic = super::design::contact_elastic(&req.material)?;
-    let bs: Vec<f64> = req
-        .forces_n
-        .iter()
-        .map(|&f| super::design::half_width(&elastic, req.radius_m, req.length_m, f))
-        .collect::<Result<_, _>>()?;
-    let kind = scene_kind(req)?;
-    let mesh_at = |scale: f64| DesignMesh {
-        scale,
-        b_min: bs.iter().cloned().fold(f64::INFINITY, f64::min),
-        b_max: bs.iter().cloned().fold(0.0, f64::max),
-        radius: req.radius_m,
-        length: req.length_m,
-        scene: kind,
-    };
+    let family = level_mesh(req, ladder(0))?;
+    let mesh_at = |scale: f64| DesignMesh { scale, ..family };
     let mut levels: Vec<Level> = Vec::new();
     let mut tangent = Vec::new();
     let mut k = 0;

@@ -85,14 +85,26 @@ impl LengthLaw {
 
     /// Whether this stored law is the certification `req` asks for (same
     /// design, forces, tolerance and finest scale; exact comparisons: the
-    /// plan's constants, not measured values).
+    /// plan's constants, not measured values) on the current mesh family:
+    /// every stored level's mesh file is the one the family's size law
+    /// names for that level (the name holds every halfcyl.geo parameter),
+    /// so a change of `law::design` certifies the law again.
     fn answers(&self, req: &LawRequest) -> bool {
+        let same_meshes = self.certified.levels.iter().all(|l| {
+            certify::level_mesh(req, l.scale).is_ok_and(|m| {
+                std::path::Path::new(&l.mesh)
+                    .file_name()
+                    .and_then(|n| n.to_str())
+                    == Some(m.request().file_name().as_str())
+            })
+        });
         self.radius_m == req.radius_m
             && self.material == req.material.label()
             && self.length_m == req.length_m
             && self.forces_n == req.forces_n
             && self.tolerance == req.tolerance
             && self.min_scale == req.min_scale
+            && same_meshes
     }
 }
 
@@ -161,18 +173,38 @@ impl Cache {
     /// The stored certified law of `req` (same length, forces, tolerance
     /// and finest scale), or a new certification.
     pub fn law(&self, req: &LawRequest) -> anyhow::Result<LengthLaw> {
+        self.certified(req, true)
+    }
+
+    /// The stored certified path of `latchfem fig9` (deflections only, no
+    /// tangent loads) for `req`, or a new certification.
+    pub fn fig9_path(&self, req: &LawRequest) -> anyhow::Result<LengthLaw> {
+        self.certified(req, false)
+    }
+
+    fn certified(&self, req: &LawRequest, tangents: bool) -> anyhow::Result<LengthLaw> {
         eprintln!(
-            "verify: law a = {:.1} um, tolerance {:.0e}, min scale {} ...",
+            "verify: {} a = {:.1} um, tolerance {:.0e}, min scale {} ...",
+            if tangents { "law" } else { "fig9 path" },
             req.length_m * 1e6,
             req.tolerance,
             req.min_scale
         );
-        let l = match self.previous_laws.iter().find(|l| l.answers(req)) {
+        let stored = self
+            .previous_laws
+            .iter()
+            .find(|l| l.answers(req) && l.certified.tangent_n_per_m.is_empty() != tangents);
+        let l = match stored {
             Some(l) => l.clone(),
             None => {
                 let t = std::time::Instant::now();
-                let certified = certify::certify(req, &|m: &str| eprintln!("  law: {m}"))
-                    .with_context(|| format!("certifying a = {:e} m", req.length_m))?;
+                let progress = |m: &str| eprintln!("  law: {m}");
+                let certified = if tangents {
+                    certify::certify(req, &progress)
+                } else {
+                    certify::certify_deflections(req, &progress)
+                }
+                .with_context(|| format!("certifying a = {:e} m", req.length_m))?;
                 LengthLaw::new(req, certified, t.elapsed().as_secs_f64())
             }
         };
@@ -311,6 +343,48 @@ mod tests {
         o.remove("material");
         let old: LengthLaw = serde_json::from_value(v).unwrap();
         assert!(!old.answers(&req));
+    }
+
+    /// Goal: a stored law is reused only on the current mesh family: a
+    /// level whose mesh file is not the one `law::design` names for its
+    /// scale (here the s = 2 name of the family before 2026-12-23, 3
+    /// layers instead of 1) asks for a new certification.
+    #[test]
+    fn stored_length_law_answers_only_on_its_mesh_family() {
+        use crate::law::certify::{level_mesh, Level};
+        let plan = super::super::plan::Plan::new(true);
+        let dir = std::path::Path::new("unused");
+        let req = super::super::plan::length_request(&plan, 25e-6, dir);
+        let name = level_mesh(&req, 2.0).unwrap().request().file_name();
+        let level = |mesh: String| Level {
+            scale: 2.0,
+            free_dofs: 1,
+            factor_nnz: 1,
+            factor_flops: None,
+            h_inner_m: 1e-9,
+            h_outer_m: 1e-9,
+            edge_elements: vec![],
+            deflection_m: vec![],
+            contact: vec![],
+            meshing_s: 0.0,
+            solve_s: 0.0,
+            phases_s: Default::default(),
+            peak_rss_bytes: None,
+            mesh,
+        };
+        let law = |mesh: String| {
+            let c = Certified {
+                levels: vec![level(mesh)],
+                bound_m: vec![],
+                tangent_n_per_m: vec![],
+                stop: Stop::Certified,
+            };
+            LengthLaw::new(&req, c, 0.0)
+        };
+        assert!(law(format!("/somewhere/{name}")).answers(&req));
+        let old = name.replace("_nz1000000e0_", "_nz3000000e0_");
+        assert_ne!(old, name, "the s = 2 level of this design has 1 layer");
+        assert!(!law(format!("/somewhere/{old}")).answers(&req));
     }
     use fem::contact::Enforcement;
 

@@ -120,7 +120,39 @@ pub fn all(ctx: &Context, s: &Sections) -> Checks {
     laws(s.laws, ctx, &mut c);
     latch(s.latch, &mut c);
     solves(ctx, &mut c);
+    fig9_paths(ctx, &mut c);
     c
+}
+
+/// §2: each certified path of `latchfem fig9` is certified, and its
+/// finest level lies within its own bound plus the reference's U of the
+/// independent plateau reference at every force the reference has.
+fn fig9_paths(ctx: &Context, checks: &mut Checks) {
+    for p in &ctx.solved.fig9_paths {
+        let tag = format!("fig9_path.{:.0e}", p.tolerance);
+        let certified = p.certified.stop == crate::law::certify::Stop::Certified;
+        checks.add(
+            format!("{tag}.certified"),
+            certified,
+            p.certified
+                .worst_relative()
+                .map_or("no bound".to_string(), |w| format!("{w:.2e}")),
+            format!("<= {:.0e}", p.tolerance),
+            "issue 16: the certified path of `latchfem fig9` meets its tolerance at every force",
+        );
+        let against = super::fig9_path::against_reference(ctx, p);
+        let worst = against
+            .iter()
+            .map(|a| a.error.abs() / (a.bound + a.reference_u))
+            .fold(0.0, f64::max);
+        checks.add(
+            format!("{tag}.against_reference"),
+            !against.is_empty() && against.iter().all(|a| a.inside()),
+            format!("{worst:.2} of bound + U at {} forces", against.len()),
+            "<= 1".into(),
+            "the path's bound is a claim: its finest level must lie within it (plus the reference's U) of the independent plateau reference of §1b",
+        );
+    }
 }
 
 /// §1: observed orders, the TET10 estimate, TET4 against TET10.

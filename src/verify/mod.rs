@@ -40,6 +40,7 @@ pub mod checks;
 pub mod context;
 pub mod convergence;
 pub mod crosscheck;
+pub mod fig9_path;
 pub mod hard_cases;
 pub mod header;
 pub mod latch;
@@ -131,6 +132,7 @@ pub fn run(o: &VerifyOptions) -> anyhow::Result<()> {
         md += &plateau::render(p, &laws, &prefix)?;
     }
     md += &speed::render(&speed, &ctx, &prefix)?;
+    md += &fig9_path::render(&ctx)?;
     md += &scene_needs::render(&scene, &ctx)?;
     md += &paper_setup::render(&setup, &ctx)?;
     md += &laws::render(&laws, &prefix)?;
@@ -140,14 +142,13 @@ pub fn run(o: &VerifyOptions) -> anyhow::Result<()> {
     md += &crosscheck::render();
     md += &checks::render(&checks)?;
     write_report(&report_path, &md)?;
-    cache::write_json(
-        out,
-        &cache.run,
-        &solved.records,
-        &solved.lengths,
-        &refs,
-        &checks.0,
-    )?;
+    let laws: Vec<_> = solved
+        .lengths
+        .iter()
+        .chain(&solved.fig9_paths)
+        .cloned()
+        .collect();
+    cache::write_json(out, &cache.run, &solved.records, &laws, &refs, &checks.0)?;
 
     let failed = checks.failed();
     println!(

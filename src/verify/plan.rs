@@ -69,6 +69,9 @@ pub struct Plan {
     pub law_tol: f64,
     /// Finest size scale the length study's path may reach.
     pub law_min_scale: f64,
+    /// §2: tolerances of the certified path of `latchfem fig9` (the
+    /// paper's design, its 8 forces, its own mesh family).
+    pub fig9_tols: Vec<f64>,
     /// Richardson error estimate allowed for the reference, relative.
     pub ref_tol: f64,
     /// Allowed estimate of the default length at the Fig. 9 forces,
@@ -96,6 +99,8 @@ impl Plan {
                 // Three levels (s = 2, 1.41, 1) exercise the path.
                 law_tol: 0.05,
                 law_min_scale: 1.0,
+                // The default path of `fig9` (committed meshes).
+                fig9_tols: vec![1e-2],
                 ref_tol: 0.05,
                 length_tol: 0.05,
             }
@@ -136,6 +141,8 @@ impl Plan {
                 // The issue's target: every row within 0.2%.
                 law_tol: 2e-3,
                 law_min_scale: 0.5,
+                // Issue 16's two sweeps.
+                fig9_tols: vec![1e-2, 1e-3],
                 ref_tol: 1e-2,
                 length_tol: 1e-2,
             }
@@ -201,6 +208,9 @@ pub struct Solved {
     pub lengths: Vec<LengthLaw>,
     /// §5: the default length's finest levels at the Fig. 9 forces.
     pub default_length: Vec<usize>,
+    /// §2: the certified path of `latchfem fig9` at each of the plan's
+    /// `fig9_tols`.
+    pub fig9_paths: Vec<LengthLaw>,
 }
 
 impl Solved {
@@ -241,7 +251,22 @@ pub fn solve_all(plan: &Plan, cache: &Cache) -> anyhow::Result<Solved> {
     solve_plateau(plan, cache, &mut s)?;
     solve_scene_needs(plan, cache, &mut s)?;
     solve_lengths(plan, cache, &mut s)?;
+    for &t in &plan.fig9_tols {
+        s.fig9_paths
+            .push(cache.fig9_path(&fig9_request(plan, t, cache.mesh_dir()))?);
+    }
     Ok(s)
+}
+
+/// §2: the request `latchfem fig9 --tolerance t` certifies: the scenes'
+/// design (the paper's) at the Fig. 9 forces, down to the finest scale
+/// `fig9` allows.
+pub fn fig9_request(plan: &Plan, t: f64, mesh_dir: &std::path::Path) -> LawRequest {
+    LawRequest {
+        tolerance: t,
+        min_scale: crate::fig9::certified::MIN_SCALE,
+        ..length_request(plan, DEFAULT_LENGTH_M, mesh_dir)
+    }
 }
 
 /// §1: the graded families of both quarter scenes, TET10 and TET4.
