@@ -158,6 +158,25 @@ pub fn render(ctx: &Context, s: &Inputs, prefix: &str) -> anyhow::Result<String>
             )?;
         }
     }
+    for p in &ctx.solved.fig9_paths {
+        let fine = p.certified.finest();
+        let time: f64 = p.certified.levels.iter().map(|l| l.solve_s).sum();
+        let inside = super::fig9_path::against_reference(ctx, p)
+            .iter()
+            .all(|a| a.inside());
+        writeln!(
+            sm,
+            "- The certified path of `latchfem fig9 --tolerance {:.0e}` (§2; every one of the 8 forces bounded by its own levels): {} levels, finest {} free DOFs, {:.1} s of levels, worst bound {}; {} the plateau reference with its U at the reference's forces.",
+            p.tolerance,
+            p.certified.levels.len(),
+            fine.free_dofs,
+            time,
+            p.certified
+                .worst_relative()
+                .map_or("none".to_string(), |w| format!("{w:.2e}")),
+            if inside { "inside" } else { "outside" }
+        )?;
+    }
     scene_bullet(ctx, s, &mut sm)?;
     let an = &all[s.setup.ansys];
     debug_assert_eq!(an.config.scene, SceneKind::Pair);
