@@ -42,7 +42,7 @@ pub fn run_and_print(tolerance: f64, mesh_dir: &std::path::Path) -> anyhow::Resu
     };
     let s = crate::fig9::certified::run(&opts, &crate::fig9::DEFAULT_FORCES_N, tolerance)?;
     let levels = s.levels.as_deref().unwrap_or(&[]);
-    let wall: f64 = levels.iter().map(|l| l.solve_s).sum();
+    let wall = crate::law::certify::levels_s(levels);
     let meshing: f64 = levels.iter().map(|l| l.meshing_s).sum();
     let status = match s.certified_to_tolerance {
         Some(true) => "certified".to_string(),
@@ -66,11 +66,7 @@ pub fn run_and_print(tolerance: f64, mesh_dir: &std::path::Path) -> anyhow::Resu
     );
     for l in levels {
         let ph = |k: &str| l.phases_s.get(k).copied().unwrap_or(f64::NAN);
-        let worst_edge = l
-            .edge_elements
-            .iter()
-            .cloned()
-            .fold(f64::INFINITY, f64::min);
+        let worst_edge = l.worst_edge_elements();
         println!(
             "  s = {:.2}: {} free DOFs, nnz(L) {:.1}M, {:.1} elements per half-width at worst: {:.2} s (assembly {:.2}, analysis {:.2}, factorisation {:.2} at {}, condensed {:.2}, loads {:.2})",
             l.scale,
@@ -81,10 +77,10 @@ pub fn run_and_print(tolerance: f64, mesh_dir: &std::path::Path) -> anyhow::Resu
             ph("assembly"),
             ph("analysis"),
             ph("factorisation"),
-            l.factor_flops.map_or("-".into(), |f| format!(
-                "{:.1} GFLOP/s",
-                f / ph("factorisation") / 1e9
-            )),
+            match (l.factor_flops, l.phases_s.get("factorisation")) {
+                (Some(f), Some(t)) => format!("{:.1} GFLOP/s", f / t / 1e9),
+                _ => "-".into(),
+            },
             ph("condensed"),
             ph("sweep"),
         );

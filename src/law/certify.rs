@@ -117,6 +117,23 @@ pub struct Certified {
     pub stop: Stop,
 }
 
+impl Level {
+    /// Fewest elements across a half-width over the forces (infinite
+    /// with no forces).
+    pub fn worst_edge_elements(&self) -> f64 {
+        self.edge_elements
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Wall time of `levels` without gmsh (each level's reading, assembly,
+/// analysis, factorisation and loads), s.
+pub fn levels_s(levels: &[Level]) -> f64 {
+    levels.iter().map(|l| l.solve_s).sum()
+}
+
 impl Certified {
     /// The finest level.
     pub fn finest(&self) -> &Level {

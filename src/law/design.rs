@@ -54,6 +54,9 @@ pub const STRIP_OVER_R: f64 = 0.15;
 /// the cube of its planes). Until 2026-12-23 the family had 6/s layers
 /// and at least 3 (160,349 free DOFs at s = 1, now 84,365).
 pub const LAYERS_AT_DEFAULT_LENGTH: f64 = 3.0;
+/// Largest ladder index [`DesignMesh::ladder_index`] returns (s = 2^−19,
+/// far finer than any level that fits in memory).
+pub const MAX_LADDER_INDEX: usize = 40;
 
 /// The isotropic stand-in of the line contact (Eq. (3), Hertz, Johnson):
 /// (E, ν), or a crystal's plane-strain modulus E' (contact normal y,
@@ -144,9 +147,16 @@ impl DesignMesh {
     }
 
     /// Ladder index k of the level (s = 2·2^(−k/2), rounded to the
-    /// nearest step).
+    /// nearest step; 0 for s ≥ 2, at most [`MAX_LADDER_INDEX`], so that a
+    /// scale of 0 or NaN cannot ask for endless layers: `certify` refuses
+    /// such scales before meshing).
     pub fn ladder_index(&self) -> usize {
-        (2.0 * (2.0 / self.scale).log2()).round().max(0.0) as usize
+        let k = (2.0 * (2.0 / self.scale).log2()).round();
+        if k.is_nan() {
+            0
+        } else {
+            k.clamp(0.0, MAX_LADDER_INDEX as f64) as usize
+        }
     }
 
     /// Layers per half length: ⌊c·2^(k/2)/2⌋ on ladder index k (about c/s,
@@ -363,6 +373,11 @@ mod tests {
             .map(|k| mesh(crate::law::certify::ladder(k), DEFAULT_LENGTH_M).layers())
             .collect();
         assert_eq!(paper, [1, 2, 3, 4, 6, 8]);
+        // Scales off the ladder's range stay finite: s ≥ 2 is level 0,
+        // 0 and NaN (refused by `certify`) do not loop without end.
+        assert_eq!(mesh(3.0, DEFAULT_LENGTH_M).ladder_index(), 0);
+        assert_eq!(mesh(0.0, DEFAULT_LENGTH_M).ladder_index(), MAX_LADDER_INDEX);
+        assert_eq!(mesh(f64::NAN, DEFAULT_LENGTH_M).ladder_index(), 0);
         for length in [5e-6, 10e-6, 15e-6, DEFAULT_LENGTH_M, 100e-6] {
             let n: Vec<usize> = (0..7)
                 .map(|k| mesh(crate::law::certify::ladder(k), length).layers())

@@ -76,12 +76,8 @@ pub fn render(ctx: &Context) -> anyhow::Result<String> {
             .collect();
         let fine = p.certified.finest();
         let first = &p.certified.levels[0];
-        let edge = fine
-            .edge_elements
-            .iter()
-            .cloned()
-            .fold(f64::INFINITY, f64::min);
-        let time: f64 = p.certified.levels.iter().map(|l| l.solve_s).sum();
+        let edge = fine.worst_edge_elements();
+        let time = certify::levels_s(&p.certified.levels);
         let against: Vec<String> = against_reference(ctx, p)
             .iter()
             .map(|a| {

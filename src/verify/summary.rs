@@ -160,7 +160,7 @@ pub fn render(ctx: &Context, s: &Inputs, prefix: &str) -> anyhow::Result<String>
     }
     for p in &ctx.solved.fig9_paths {
         let fine = p.certified.finest();
-        let time: f64 = p.certified.levels.iter().map(|l| l.solve_s).sum();
+        let time = crate::law::certify::levels_s(&p.certified.levels);
         let inside = super::fig9_path::against_reference(ctx, p)
             .iter()
             .all(|a| a.inside());
