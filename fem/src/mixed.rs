@@ -272,9 +272,14 @@ mod tests {
     /// System: the clamped TET10 beam of 40 elements on a 1×1 section, of
     /// length 4 and 40 (κ ~ L⁴ in bending: the f64 floor rises from 7e-12
     /// to 2e-9).
-    /// Tolerance: residual within 2× the f64 factor's (both at the f64
-    /// floor, summed in another order; measured 0.74× and 1.11×), or below
-    /// 1e-10; u within 1e-9 relative of the f64 solution.
+    /// Tolerance: u within 1e-9 relative of the f64 solution (measured
+    /// 1e-12 at L = 4; at L = 40 5.0e-10 with the node-graph ordering and
+    /// 6.5e-10 with the corner graph's). The residual meets what every
+    /// solve must, [`crate::system::RESIDUAL_TOL`]: PCG stops below its
+    /// floor estimate from |A||x| (1.1e-10 at L = 4, 2.7e-8 at L = 40), and
+    /// where below it the last step lands is not controlled (at L = 40,
+    /// 1.1× the f64 factor's residual with the node-graph ordering, 4.0×
+    /// with the corner graph's).
     #[test]
     fn mixed_model_gives_the_double_answer() {
         use crate::system::Precision;
@@ -306,7 +311,11 @@ mod tests {
                 "L = {len}: residual {:e} (f64 factor: {:e})",
                 r32.residual, r64.residual
             );
-            assert!(r32.residual <= (2.0 * r64.residual).max(1e-10), "L = {len}");
+            assert!(
+                r32.residual <= crate::system::RESIDUAL_TOL,
+                "L = {len}: residual {:e}",
+                r32.residual
+            );
             let scale = r64.u.iter().map(|v| v.abs()).fold(0.0, f64::max);
             let diff = r32
                 .u

@@ -108,6 +108,7 @@ pub fn compare(n: usize, repeats: usize) -> anyhow::Result<FactorComparison> {
             let opts = AnalysisOptions {
                 ordering: Ordering::Metis,
                 numeric,
+                corners: mesh.corner_pairs(),
                 ..Default::default()
             };
             let t = Instant::now();

@@ -19,7 +19,7 @@ use std::time::Instant;
 use crate::sysinfo::{fma_peak_gflops, fma_peak_one_core, peak_memory_bytes};
 
 use fem::bc::Constraints;
-use fem::linsolve::Ordering;
+use fem::linsolve::{AnalysisOptions, Ordering};
 use fem::{generate, CellKind, Material};
 
 /// Options of `latchfem bench`.
@@ -176,6 +176,8 @@ pub struct BenchRow {
     pub assembly_s: f64,
     /// Ordering + symbolic analysis, s.
     pub analysis_s: f64,
+    /// The ordering alone (graph and METIS), s.
+    pub ordering_s: f64,
     /// Numeric factorisation, s.
     pub factorisation_s: f64,
     /// One solve with residual check, s.
@@ -199,7 +201,8 @@ pub fn box_problem(n: usize) -> anyhow::Result<(fem::Mesh, Material, Constraints
     Ok((mesh, mat, cons, f))
 }
 
-/// Clamped TET10 unit box under a face load, solved with `ordering`.
+/// Clamped TET10 unit box under a face load, solved with `ordering`
+/// (METIS on the corner graph, as every model orders).
 pub fn measure(n: usize, ordering: Ordering, label: &str) -> anyhow::Result<BenchRow> {
     let (mesh, mat, cons, f) = box_problem(n)?;
     let t0 = Instant::now();
@@ -207,8 +210,11 @@ pub fn measure(n: usize, ordering: Ordering, label: &str) -> anyhow::Result<Benc
     let k = asm.stiffness(&mesh, &mat)?;
     let assembly_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let mut sys =
-        fem::system::ReducedSystem::new(&asm.pattern, &cons, &mesh.node_tags, &ordering.into())?;
+    let opts = AnalysisOptions {
+        corners: mesh.corner_pairs(),
+        ..ordering.into()
+    };
+    let mut sys = fem::system::ReducedSystem::new(&asm.pattern, &cons, &mesh.node_tags, &opts)?;
     let analysis_s = t1.elapsed().as_secs_f64();
     let t2 = Instant::now();
     sys.factorize(sys.reduced_values(&k))?;
@@ -217,8 +223,10 @@ pub fn measure(n: usize, ordering: Ordering, label: &str) -> anyhow::Result<Benc
     let _sol = sys.solve(&asm.pattern, &k, &cons, &f)?;
     let solve_s = t3.elapsed().as_secs_f64();
     let st = sys.stats();
+    let ordering_s = sys.solver().analysis_timings().ordering_s;
     Ok(BenchRow {
         label: label.into(),
+        ordering_s,
         dofs: st.n,
         cells: mesh.n_cells(),
         assembly_s,
@@ -228,6 +236,31 @@ pub fn measure(n: usize, ordering: Ordering, label: &str) -> anyhow::Result<Benc
         nnz_l: st.nnz_l,
         flops: st.flops,
     })
+}
+
+/// The analysis of the box of `row` with METIS on the node graph instead
+/// of the corner graph: the ordering's time and the factor's operations
+/// against `row`'s (the analysis only; its factorisation time follows
+/// the operations at the same rate).
+fn print_node_graph(n: usize, row: &BenchRow) -> anyhow::Result<()> {
+    let (mesh, _, cons, _) = box_problem(n)?;
+    let asm = fem::assembly::Assembler::new(&mesh, &[]);
+    let sys = fem::system::ReducedSystem::new(
+        &asm.pattern,
+        &cons,
+        &mesh.node_tags,
+        &Ordering::Metis.into(),
+    )?;
+    let nodes_s = sys.solver().analysis_timings().ordering_s;
+    println!(
+        "  METIS on the corner graph against the node graph: ordering {:.3} s against {:.3} s ({:.1}x faster), operations {:.3}x, nnz(L) {:.3}x",
+        row.ordering_s,
+        nodes_s,
+        nodes_s / row.ordering_s,
+        row.flops / sys.stats().flops,
+        row.nnz_l as f64 / sys.stats().nnz_l as f64
+    );
+    Ok(())
 }
 
 fn print_row(r: &BenchRow) {
@@ -348,6 +381,7 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
         &format!("box{} TET10 METIS", args.n),
     )?;
     print_row(&big);
+    print_node_graph(args.n, &big)?;
     println!(
         "  factorisation: {:.1} GFLOP/s = {:.0}% of the measured {threads}-core FMA peak ({threads} x one core)",
         big.flops / big.factorisation_s / 1e9,

@@ -131,6 +131,12 @@ pub struct AnalysisOptions {
     /// supernode, largest fraction of explicit zeros it may hold), tried
     /// in order; `None` for faer's default table in nodes of 3 equations.
     pub relax: Option<Vec<(usize, f64)>>,
+    /// With [`Ordering::Metis`], order the corner graph instead of the
+    /// node graph ([`super::corners`]): the corner pair of every node in
+    /// the numbering of `node_of` (a corner's own index twice, a mid-edge
+    /// node's two corners), as [`crate::Mesh::corner_pairs`] gives it.
+    /// `None`: the node graph.
+    pub corners: Option<Vec<[usize; 2]>>,
 }
 
 /// The symbolic structure.
@@ -191,7 +197,12 @@ fn analyse_faer(
     let t0 = std::time::Instant::now();
     let perm_fwd: Option<Vec<usize>> = match opts.ordering {
         Ordering::Amd => None,
-        Ordering::Metis => Some(node_metis_perm(pattern, node_of, &opts.last_nodes)?),
+        Ordering::Metis => Some(node_metis_perm(
+            pattern,
+            node_of,
+            &opts.last_nodes,
+            opts.corners.as_deref(),
+        )?),
     };
     let ordering_s = t0.elapsed().as_secs_f64();
     let perm_inv = perm_fwd.as_ref().map(|p| inverse(p));
@@ -245,7 +256,8 @@ impl SparseCholesky {
         let (structure, ordering_s, symbolic_s) = if tree && opts.ordering == Ordering::Metis {
             let t0 = std::time::Instant::now();
             let g = NodeGraph::new(&pattern, node_of);
-            let node_perm = g.order(&g.compact(node_of, &opts.last_nodes))?;
+            let tail = g.compact(node_of, &opts.last_nodes);
+            let node_perm = g.order_in(&tail, node_of, opts.corners.as_deref())?;
             let ordering_s = t0.elapsed().as_secs_f64();
             let t1 = std::time::Instant::now();
             let relax = opts.relax.as_deref().unwrap_or(&NODE_RELAX);

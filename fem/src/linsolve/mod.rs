@@ -3,6 +3,9 @@
 //!
 //! - [`ordering`]: METIS nested dissection of the node graph (the
 //!   default), optionally with nodes ordered last, or faer's AMD.
+//! - `corners`: the same on the corner graph of a quadratic mesh, each
+//!   mid-edge node placed before the earlier of its corners (the default
+//!   of [`crate::problem::StaticModel`]).
 //! - [`cholesky`]: the sparse supernodal Cholesky, symbolic once and
 //!   numeric on demand, with its memory checked before it is allocated,
 //!   and the dense trailing block of the equations ordered last.
@@ -19,6 +22,7 @@
 //!   Gram products and the dense-product ceiling [`gemm_rate`].
 
 pub mod cholesky;
+mod corners;
 pub mod dense;
 pub mod ordering;
 mod partial;

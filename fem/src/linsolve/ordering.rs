@@ -221,11 +221,13 @@ impl NodeGraph {
         tail
     }
 
-    /// METIS nested dissection of the graph without the nodes `tail`
-    /// (compact ids), postordered, then `tail` in its order: the node
-    /// permutation, `perm[new] = old`.
-    pub(crate) fn order(&self, tail: &[usize]) -> Result<Vec<usize>> {
+    /// The graph without the nodes `tail` (compact ids): its adjacency
+    /// (CSR) and the compact id of each of its vertices.
+    pub(crate) fn without(&self, tail: &[usize]) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
         let nn = self.n_nodes();
+        if tail.is_empty() {
+            return (self.xadj.clone(), self.adj.clone(), (0..nn).collect());
+        }
         let mut graph_id = vec![usize::MAX; nn];
         for &t in tail {
             graph_id[t] = usize::MAX - 1;
@@ -237,38 +239,58 @@ impl NodeGraph {
                 ids.push(id);
             }
         }
-        let (xadj, flat) = if tail.is_empty() {
-            (self.xadj.clone(), self.adj.clone())
-        } else {
-            let mut xadj = vec![0usize];
-            let mut flat = Vec::with_capacity(self.adj.len());
-            for &id in &ids {
-                let row = &self.adj[self.xadj[id]..self.xadj[id + 1]];
-                flat.extend(row.iter().map(|&v| graph_id[v]).filter(|&g| g < ids.len()));
-                xadj.push(flat.len());
-            }
-            (xadj, flat)
-        };
+        let mut xadj = vec![0usize];
+        let mut flat = Vec::with_capacity(self.adj.len());
+        for &id in &ids {
+            let row = &self.adj[self.xadj[id]..self.xadj[id + 1]];
+            flat.extend(row.iter().map(|&v| graph_id[v]).filter(|&g| g < ids.len()));
+            xadj.push(flat.len());
+        }
+        (xadj, flat, ids)
+    }
+
+    /// METIS nested dissection of the graph without the nodes `tail`
+    /// (compact ids), postordered, then `tail` in its order: the node
+    /// permutation, `perm[new] = old`.
+    pub(crate) fn order(&self, tail: &[usize]) -> Result<Vec<usize>> {
+        let (xadj, flat, ids) = self.without(tail);
         let graph_perm = postorder(&xadj, &flat, &metis_order(&xadj, &flat)?);
         let mut node_perm: Vec<usize> = graph_perm.into_iter().map(|g| ids[g]).collect();
         node_perm.extend_from_slice(tail);
         Ok(node_perm)
     }
+
+    /// [`Self::order`], on the corner graph when `corners` is given
+    /// ([`super::corners`]; `node_of` maps equations to the nodes that
+    /// `corners` numbers).
+    pub(crate) fn order_in(
+        &self,
+        tail: &[usize],
+        node_of: &[usize],
+        corners: Option<&[[usize; 2]]>,
+    ) -> Result<Vec<usize>> {
+        match corners {
+            Some(c) => self.order_on_corners(tail, node_of, c),
+            None => self.order(tail),
+        }
+    }
 }
 
 /// METIS on the node graph of `pattern` (`node_of`: the node of each
-/// equation; a node's equations are consecutive), with the nodes of
-/// `last_nodes` (in `node_of`'s numbering) taken out of the graph and
-/// ordered last, in the order given. Returns `perm[new] = old` over the
+/// equation; a node's equations are consecutive), or on its corner graph
+/// with `corners` ([`super::corners`]), with the nodes of `last_nodes`
+/// (in `node_of`'s numbering) taken out of the graph and ordered last, in
+/// the order given. Returns `perm[new] = old` over the
 /// equations.
 pub fn node_metis_perm(
     pattern: &UpperCsc,
     node_of: &[usize],
     last_nodes: &[usize],
+    corners: Option<&[[usize; 2]]>,
 ) -> Result<Vec<usize>> {
     let g = NodeGraph::new(pattern, node_of);
     let tail = g.compact(node_of, last_nodes);
-    let node_perm = g.order(&tail)?;
+    let node_perm = g.order_in(&tail, node_of, corners)?;
     Ok(expand(&node_perm, &g.first_eq))
 }
 
@@ -313,7 +335,7 @@ fn etree(xadj: &[usize], adj: &[usize], perm: &[usize]) -> Vec<usize> {
 /// factorisation (`tree`) needs to hand subtrees their own slice of the
 /// factor. METIS's nested dissection is mostly postordered already; its
 /// minimum-degree leaves are not.
-fn postorder(xadj: &[usize], adj: &[usize], perm: &[usize]) -> Vec<usize> {
+pub(crate) fn postorder(xadj: &[usize], adj: &[usize], perm: &[usize]) -> Vec<usize> {
     let n = perm.len();
     let parent = etree(xadj, adj, perm);
     let mut child_ptr = vec![0usize; n + 1];

@@ -312,7 +312,7 @@ fn tree_parallel_reports_the_first_bad_pivot() {
 fn concurrent_metis_orderings_are_identical() {
     use rayon::prelude::*;
     let (pat, _, node_of) = grid3(14, 12, 10);
-    let alone = node_metis_perm(&pat, &node_of, &[]).unwrap();
+    let alone = node_metis_perm(&pat, &node_of, &[], None).unwrap();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(4)
         .build()
@@ -320,7 +320,7 @@ fn concurrent_metis_orderings_are_identical() {
     let all: Vec<Vec<usize>> = pool.install(|| {
         (0..8)
             .into_par_iter()
-            .map(|_| node_metis_perm(&pat, &node_of, &[]).unwrap())
+            .map(|_| node_metis_perm(&pat, &node_of, &[], None).unwrap())
             .collect()
     });
     for (k, p) in all.iter().enumerate() {
