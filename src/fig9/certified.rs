@@ -84,7 +84,7 @@ pub fn run(args: &Fig9Options, forces: &[f64], tolerance: f64) -> anyhow::Result
     let secant_error = secant_bound(&rows, REFERENCE_FORCE_N);
     let scene = law::design::scene_kind(&req)?;
     let timings = [
-        ("levels", certify::levels_s(&cert.levels)),
+        ("levels", cert.levels_s()),
         (
             "meshing",
             cert.levels.iter().map(|l| l.meshing_s).sum::<f64>(),

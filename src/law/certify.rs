@@ -20,6 +20,9 @@ pub fn ladder(k: usize) -> f64 {
     2.0 * 0.5f64.powf(k as f64 / 2.0)
 }
 
+/// A progress callback (shared by the levels solved at once).
+pub type Progress<'a> = dyn Fn(&str) + Sync + 'a;
+
 /// Relative step of the finite differences of the tangent dF/dδ: the
 /// discrete law is smooth between active-set changes, and ±1% keeps the
 /// O(ε²) truncation near 1e-4 of the tangent.
@@ -115,6 +118,11 @@ pub struct Certified {
     pub tangent_n_per_m: Vec<f64>,
     /// Why it stopped.
     pub stop: Stop,
+    /// Wall time of solving the levels, gmsh apart, s: less than the sum
+    /// of their `solve_s`, since the first three are solved at once (None
+    /// in answers recorded before it was kept).
+    #[serde(default)]
+    pub levels_wall_s: Option<f64>,
 }
 
 impl Level {
@@ -128,13 +136,16 @@ impl Level {
     }
 }
 
-/// Wall time of `levels` without gmsh (each level's reading, assembly,
-/// analysis, factorisation and loads), s.
-pub fn levels_s(levels: &[Level]) -> f64 {
-    levels.iter().map(|l| l.solve_s).sum()
-}
-
 impl Certified {
+    /// Wall time of the levels without gmsh (their reading, assembly,
+    /// analysis, factorisation and loads), s: [`Self::levels_wall_s`], or
+    /// in answers recorded before it was kept the sum of the levels'
+    /// times (they were solved one after the other).
+    pub fn levels_s(&self) -> f64 {
+        self.levels_wall_s
+            .unwrap_or_else(|| self.levels.iter().map(|l| l.solve_s).sum())
+    }
+
     /// The finest level.
     pub fn finest(&self) -> &Level {
         self.levels.last().expect("at least one level")
@@ -187,15 +198,13 @@ pub fn level_bound(coarse: f64, base: f64, fine: f64) -> f64 {
     remaining_change(coarse, base, fine).max(d1).max(d2)
 }
 
-/// Solves one level at the forces and, with `tangents`, at F(1 ± ε) for
-/// the tangent (solves only: one factorisation per level). Returns the
-/// level and the tangents (empty without `tangents`).
-fn solve_level(
+/// The mesh file of a level: from the cache, or made by gmsh. Returns
+/// the path and the meshing time measured when it was made, s.
+fn level_file(
     req: &LawRequest,
     mesh: &DesignMesh,
-    tangents: bool,
-    progress: &dyn Fn(&str),
-) -> anyhow::Result<(Level, Vec<f64>)> {
+    progress: &Progress<'_>,
+) -> anyhow::Result<(std::path::PathBuf, f64)> {
     let mreq = mesh.request();
     let cached = crate::study::mesh_cache::find(&mreq, &req.mesh_dir)?.is_some();
     progress(&format!(
@@ -207,11 +216,24 @@ fn solve_level(
         },
         mesh.scale
     ));
-    let (path, meshing_s) = ensure(
+    ensure(
         &mreq,
         &req.mesh_dir,
         &format!("level s = {:.3}", mesh.scale),
-    )?;
+    )
+}
+
+/// Solves one level (its mesh file `path`, made in `meshing_s`) at the
+/// forces and, with `tangents`, at F(1 ± ε) for the tangent (solves
+/// only: one factorisation per level). Returns the level and the
+/// tangents (empty without `tangents`).
+fn solve_level(
+    req: &LawRequest,
+    mesh: &DesignMesh,
+    (path, meshing_s): (std::path::PathBuf, f64),
+    tangents: bool,
+    progress: &Progress<'_>,
+) -> anyhow::Result<(Level, Vec<f64>)> {
     let t = Instant::now();
     let path = std::fs::canonicalize(&path).with_context(|| format!("mesh {}", path.display()))?;
     let sc = scene(req, mesh.scene, &path);
@@ -307,7 +329,7 @@ fn solve_level(
 
 /// Solves levels until the bounds meet the tolerance (or cannot), with
 /// the tangent dF/dδ at every force (three loads per force).
-pub fn certify(req: &LawRequest, progress: &dyn Fn(&str)) -> anyhow::Result<Certified> {
+pub fn certify(req: &LawRequest, progress: &Progress<'_>) -> anyhow::Result<Certified> {
     certify_levels(req, true, progress)
 }
 
@@ -316,7 +338,7 @@ pub fn certify(req: &LawRequest, progress: &dyn Fn(&str)) -> anyhow::Result<Cert
 /// deflections and bounds are the same as [`certify`]'s to the contact
 /// solver's tolerance: each load's active set is converged, whatever load
 /// it started from.
-pub fn certify_deflections(req: &LawRequest, progress: &dyn Fn(&str)) -> anyhow::Result<Certified> {
+pub fn certify_deflections(req: &LawRequest, progress: &Progress<'_>) -> anyhow::Result<Certified> {
     certify_levels(req, false, progress)
 }
 
@@ -343,7 +365,7 @@ pub fn level_mesh(req: &LawRequest, scale: f64) -> Result<DesignMesh, super::Law
 fn certify_levels(
     req: &LawRequest,
     tangents: bool,
-    progress: &dyn Fn(&str),
+    progress: &Progress<'_>,
 ) -> anyhow::Result<Certified> {
     if !(req.min_scale > 0.0 && req.min_scale <= ladder(0)) {
         // Callers that skip LawRequest::validate get the same typed error
@@ -357,15 +379,63 @@ fn certify_levels(
     }
     let family = level_mesh(req, ladder(0))?;
     let mesh_at = |scale: f64| DesignMesh { scale, ..family };
+    let in_range = |k: usize| ladder(k) >= req.min_scale * (1.0 - 1e-9);
     let mut levels: Vec<Level> = Vec::new();
     let mut tangent = Vec::new();
+    let mut wall_s = 0.0;
     let mut k = 0;
+    if in_range(2) {
+        // Every certificate reads at least three levels: their meshes
+        // first (gmsh is timed apart), then the finest solved beside the
+        // two coarser ones, which take about a third of its time, so that
+        // each fills the cores the other leaves idle (the ordering, the
+        // condensed system, the load sweep). Measured on the 1% `fig9`
+        // path: 1.68-1.79 s against 1.77-2.09 s one after the other.
+        let files = (0..3)
+            .map(|k| level_file(req, &mesh_at(ladder(k)), progress))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let mut files = files.into_iter();
+        let (f0, f1, f2) = (
+            files.next().expect("three"),
+            files.next().expect("three"),
+            files.next().expect("three"),
+        );
+        let t = Instant::now();
+        let (fine, coarse) = rayon::join(
+            || solve_level(req, &mesh_at(ladder(2)), f2, tangents, progress),
+            || -> anyhow::Result<_> {
+                let a = solve_level(req, &mesh_at(ladder(0)), f0, tangents, progress)?;
+                Ok((
+                    a,
+                    solve_level(req, &mesh_at(ladder(1)), f1, tangents, progress)?,
+                ))
+            },
+        );
+        wall_s += t.elapsed().as_secs_f64();
+        let (((l0, _), (l1, _)), (l2, t2)) = (coarse?, fine?);
+        levels.extend([l0, l1, l2]);
+        tangent = t2;
+        k = 3;
+    }
+    let certified = |levels: &[Level]| {
+        bounds(levels)
+            .iter()
+            .zip(&levels.last().expect("a level").deflection_m)
+            .all(|(b, d)| b.is_some_and(|b| b <= req.tolerance * d))
+    };
     let stop = loop {
-        let scale = ladder(k);
-        if scale < req.min_scale * (1.0 - 1e-9) {
+        if !levels.is_empty() && certified(&levels) {
+            break Stop::Certified;
+        }
+        if !in_range(k) {
             break Stop::FinestScale(ladder(k - 1));
         }
-        match solve_level(req, &mesh_at(scale), tangents, progress) {
+        let mesh = mesh_at(ladder(k));
+        let file = level_file(req, &mesh, progress)?;
+        let t = Instant::now();
+        let solved = solve_level(req, &mesh, file, tangents, progress);
+        wall_s += t.elapsed().as_secs_f64();
+        match solved {
             Ok((l, t)) => {
                 levels.push(l);
                 tangent = t;
@@ -378,16 +448,9 @@ fn certify_levels(
             },
         }
         k += 1;
-        let b = bounds(&levels);
-        let ok = b
-            .iter()
-            .zip(&levels.last().expect("a level").deflection_m)
-            .all(|(b, d)| b.is_some_and(|b| b <= req.tolerance * d));
-        if ok {
-            break Stop::Certified;
-        }
     };
     Ok(Certified {
+        levels_wall_s: Some(wall_s),
         bound_m: bounds(&levels),
         levels,
         tangent_n_per_m: tangent,

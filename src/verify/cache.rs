@@ -321,6 +321,7 @@ mod tests {
             bound_m: vec![],
             tangent_n_per_m: vec![],
             stop: Stop::Certified,
+            levels_wall_s: None,
         };
         let stored = LengthLaw::new(&req, empty, 0.0);
         assert!(stored.answers(&req));
@@ -378,6 +379,7 @@ mod tests {
                 bound_m: vec![],
                 tangent_n_per_m: vec![],
                 stop: Stop::Certified,
+                levels_wall_s: None,
             };
             LengthLaw::new(&req, c, 0.0)
         };

@@ -77,7 +77,7 @@ pub fn render(ctx: &Context) -> anyhow::Result<String> {
         let fine = p.certified.finest();
         let first = &p.certified.levels[0];
         let edge = fine.worst_edge_elements();
-        let time = certify::levels_s(&p.certified.levels);
+        let time = p.certified.levels_s();
         let against: Vec<String> = against_reference(ctx, p)
             .iter()
             .map(|a| {

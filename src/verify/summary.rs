@@ -160,7 +160,7 @@ pub fn render(ctx: &Context, s: &Inputs, prefix: &str) -> anyhow::Result<String>
     }
     for p in &ctx.solved.fig9_paths {
         let fine = p.certified.finest();
-        let time = crate::law::certify::levels_s(&p.certified.levels);
+        let time = p.certified.levels_s();
         let inside = super::fig9_path::against_reference(ctx, p)
             .iter()
             .all(|a| a.inside());
