@@ -117,23 +117,6 @@ impl Mesh {
     pub fn n_cells(&self) -> usize {
         self.cells.len() / self.cell_kind.nodes()
     }
-    /// The corner pair of every node, for ordering the corner graph
-    /// ([`crate::linsolve::AnalysisOptions::corners`]): a corner node's own
-    /// index twice, a mid-edge node's two corners. `None` for TET4, whose
-    /// nodes are all corners.
-    pub fn corner_pairs(&self) -> Option<Vec<[usize; 2]>> {
-        if self.cell_kind != CellKind::Tet10 {
-            return None;
-        }
-        let mut pairs: Vec<[usize; 2]> = (0..self.n_nodes()).map(|i| [i, i]).collect();
-        for cell in self.cells.chunks_exact(10) {
-            for (k, &[i, j]) in crate::element::tet10::EDGES.iter().enumerate() {
-                pairs[cell[4 + k]] = [cell[i], cell[j]];
-            }
-        }
-        Some(pairs)
-    }
-
     /// Number of boundary faces.
     pub fn n_faces(&self) -> usize {
         self.faces.len() / self.face_kind.nodes()

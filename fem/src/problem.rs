@@ -94,7 +94,7 @@ impl StaticModel {
         // METIS on the corner graph: measured, 5-8x faster orderings and
         // 0.93-1.08x the operations (linsolve::corners).
         if analysis.corners.is_none() {
-            analysis.corners = mesh.corner_pairs();
+            analysis.corners = crate::element::corner_pairs(mesh);
         }
         if setup.precision == Precision::Mixed {
             analysis.numeric = crate::linsolve::Numeric::Faer;

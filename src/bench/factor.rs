@@ -108,7 +108,7 @@ pub fn compare(n: usize, repeats: usize) -> anyhow::Result<FactorComparison> {
             let opts = AnalysisOptions {
                 ordering: Ordering::Metis,
                 numeric,
-                corners: mesh.corner_pairs(),
+                corners: fem::element::corner_pairs(&mesh),
                 ..Default::default()
             };
             let t = Instant::now();

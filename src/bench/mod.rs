@@ -211,7 +211,7 @@ pub fn measure(n: usize, ordering: Ordering, label: &str) -> anyhow::Result<Benc
     let assembly_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let opts = AnalysisOptions {
-        corners: mesh.corner_pairs(),
+        corners: fem::element::corner_pairs(&mesh),
         ..ordering.into()
     };
     let mut sys = fem::system::ReducedSystem::new(&asm.pattern, &cons, &mesh.node_tags, &opts)?;
@@ -238,27 +238,37 @@ pub fn measure(n: usize, ordering: Ordering, label: &str) -> anyhow::Result<Benc
     })
 }
 
-/// The analysis of the box of `row` with METIS on the node graph instead
-/// of the corner graph: the ordering's time and the factor's operations
-/// against `row`'s (the analysis only; its factorisation time follows
-/// the operations at the same rate).
+/// The box of `row` analysed and factorised with METIS on the node graph
+/// instead of the corner graph, right after `row`'s run: the ordering's
+/// time, the factor's operations and the factorisation's time against
+/// `row`'s.
 fn print_node_graph(n: usize, row: &BenchRow) -> anyhow::Result<()> {
-    let (mesh, _, cons, _) = box_problem(n)?;
+    let (mesh, mat, cons, _) = box_problem(n)?;
     let asm = fem::assembly::Assembler::new(&mesh, &[]);
-    let sys = fem::system::ReducedSystem::new(
+    let k = asm.stiffness(&mesh, &mat)?;
+    let mut sys = fem::system::ReducedSystem::new(
         &asm.pattern,
         &cons,
         &mesh.node_tags,
         &Ordering::Metis.into(),
     )?;
     let nodes_s = sys.solver().analysis_timings().ordering_s;
+    let t = Instant::now();
+    sys.factorize(sys.reduced_values(&k))?;
+    let fact_s = t.elapsed().as_secs_f64();
+    let st = sys.stats();
     println!(
-        "  METIS on the corner graph against the node graph: ordering {:.3} s against {:.3} s ({:.1}x faster), operations {:.3}x, nnz(L) {:.3}x",
+        "  METIS on the corner graph against the node graph: ordering {:.3} s against {:.3} s ({:.1}x faster); operations {:.3}x, nnz(L) {:.3}x; factorisation {:.3} s against {:.3} s ({:.3}x; {:.1} against {:.1} GFLOP/s)",
         row.ordering_s,
         nodes_s,
         nodes_s / row.ordering_s,
-        row.flops / sys.stats().flops,
-        row.nnz_l as f64 / sys.stats().nnz_l as f64
+        row.flops / st.flops,
+        row.nnz_l as f64 / st.nnz_l as f64,
+        row.factorisation_s,
+        fact_s,
+        row.factorisation_s / fact_s,
+        row.flops / row.factorisation_s / 1e9,
+        st.flops / fact_s / 1e9
     );
     Ok(())
 }

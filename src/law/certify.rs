@@ -390,7 +390,10 @@ fn certify_levels(
         // two coarser ones, which take about a third of its time, so that
         // each fills the cores the other leaves idle (the ordering, the
         // condensed system, the load sweep). Measured on the 1% `fig9`
-        // path: 1.68-1.79 s against 1.77-2.09 s one after the other.
+        // path (2026-12-24, interleaved runs on the AMD host): 2.17-2.22 s
+        // against 2.36-2.56 s one level after the other (4 pairs, a busy
+        // host), and 1.68-1.79 s against 1.77-2.09 s (3 pairs, before the
+        // corner-graph ordering).
         let files = (0..3)
             .map(|k| level_file(req, &mesh_at(ladder(k)), progress))
             .collect::<anyhow::Result<Vec<_>>>()?;

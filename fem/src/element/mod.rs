@@ -94,6 +94,23 @@ pub fn load_rule(kind: CellKind) -> &'static Tabulation {
     }
 }
 
+/// The corner pair of every node of `mesh`, for ordering its corner
+/// graph ([`crate::linsolve::AnalysisOptions::corners`]): a corner node's
+/// own index twice, a mid-edge node's two corners. `None` for TET4,
+/// whose nodes are all corners.
+pub fn corner_pairs(mesh: &Mesh) -> Option<Vec<[usize; 2]>> {
+    if mesh.cell_kind != CellKind::Tet10 {
+        return None;
+    }
+    let mut pairs: Vec<[usize; 2]> = (0..mesh.n_nodes()).map(|i| [i, i]).collect();
+    for cell in mesh.cells.chunks_exact(10) {
+        for (k, &[i, j]) in tet10::EDGES.iter().enumerate() {
+            pairs[cell[4 + k]] = [cell[i], cell[j]];
+        }
+    }
+    Some(pairs)
+}
+
 /// True if the cell's geometry is affine: always for TET4; for TET10 when
 /// every mid-edge node lies at its edge's midpoint to 1e-10 of the edge length.
 pub fn is_affine(kind: CellKind, x: &[[f64; 3]]) -> bool {

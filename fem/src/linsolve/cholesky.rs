@@ -134,7 +134,7 @@ pub struct AnalysisOptions {
     /// With [`Ordering::Metis`], order the corner graph instead of the
     /// node graph ([`super::corners`]): the corner pair of every node in
     /// the numbering of `node_of` (a corner's own index twice, a mid-edge
-    /// node's two corners), as [`crate::Mesh::corner_pairs`] gives it.
+    /// node's two corners), as [`crate::element::corner_pairs`] gives it.
     /// `None`: the node graph.
     pub corners: Option<Vec<[usize; 2]>>,
 }

@@ -178,7 +178,7 @@ mod tests {
     #[test]
     fn mid_edge_nodes_precede_their_corners() {
         let (mesh, asm) = box_mesh();
-        let corners = mesh.corner_pairs().unwrap();
+        let corners = crate::element::corner_pairs(&mesh).unwrap();
         let (pat, node_of) = upper(&asm);
         let last = mesh.surface_nodes("ymax").unwrap();
         let perm = node_metis_perm(&pat, &node_of, &last, Some(&corners)).unwrap();
@@ -239,7 +239,7 @@ mod tests {
             (sol.u, sys.stats().flops)
         };
         let (u_nodes, flops_nodes) = solve(None);
-        let (u_corners, flops_corners) = solve(mesh.corner_pairs());
+        let (u_corners, flops_corners) = solve(crate::element::corner_pairs(&mesh));
         let d: f64 = u_nodes
             .iter()
             .zip(&u_corners)
@@ -258,7 +258,7 @@ mod tests {
     fn corner_pairs_of_another_mesh_are_refused() {
         let (mesh, asm) = box_mesh();
         let (pat, node_of) = upper(&asm);
-        let mut short = mesh.corner_pairs().unwrap();
+        let mut short = crate::element::corner_pairs(&mesh).unwrap();
         short.truncate(10);
         let opts = AnalysisOptions {
             corners: Some(short),
