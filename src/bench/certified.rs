@@ -44,7 +44,10 @@ pub fn run_and_print(tolerance: f64, mesh_dir: &std::path::Path) -> anyhow::Resu
     let levels = s.levels.as_deref().unwrap_or(&[]);
     // The levels' wall time (fig9 records it; the first three are solved
     // at once, so it is less than the sum of their times).
-    let wall = s.timings_s.get("levels").copied().unwrap_or(f64::NAN);
+    let wall = *s
+        .timings_s
+        .get("levels")
+        .ok_or_else(|| anyhow::anyhow!("the certified fig9 summary has no levels' time"))?;
     let meshing: f64 = levels.iter().map(|l| l.meshing_s).sum();
     let status = match s.certified_to_tolerance {
         Some(true) => "certified".to_string(),

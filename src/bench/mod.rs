@@ -204,6 +204,17 @@ pub fn box_problem(n: usize) -> anyhow::Result<(fem::Mesh, Material, Constraints
 /// Clamped TET10 unit box under a face load, solved with `ordering`
 /// (METIS on the corner graph, as every model orders).
 pub fn measure(n: usize, ordering: Ordering, label: &str) -> anyhow::Result<BenchRow> {
+    measure_on(n, ordering, true, label)
+}
+
+/// [`measure`], with METIS on the corner graph (`corners`) or on the node
+/// graph.
+fn measure_on(
+    n: usize,
+    ordering: Ordering,
+    corners: bool,
+    label: &str,
+) -> anyhow::Result<BenchRow> {
     let (mesh, mat, cons, f) = box_problem(n)?;
     let t0 = Instant::now();
     let asm = fem::assembly::Assembler::new(&mesh, &[]);
@@ -211,7 +222,7 @@ pub fn measure(n: usize, ordering: Ordering, label: &str) -> anyhow::Result<Benc
     let assembly_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let opts = AnalysisOptions {
-        corners: fem::element::corner_pairs(&mesh),
+        corners: corners.then(|| fem::element::corner_pairs(&mesh)).flatten(),
         ..ordering.into()
     };
     let mut sys = fem::system::ReducedSystem::new(&asm.pattern, &cons, &mesh.node_tags, &opts)?;
@@ -238,37 +249,23 @@ pub fn measure(n: usize, ordering: Ordering, label: &str) -> anyhow::Result<Benc
     })
 }
 
-/// The box of `row` analysed and factorised with METIS on the node graph
-/// instead of the corner graph, right after `row`'s run: the ordering's
-/// time, the factor's operations and the factorisation's time against
-/// `row`'s.
+/// The box of `row` solved again with METIS on the node graph instead of
+/// the corner graph, right after `row`'s run: the ordering's time, the
+/// factor's operations and the factorisation's time against `row`'s.
 fn print_node_graph(n: usize, row: &BenchRow) -> anyhow::Result<()> {
-    let (mesh, mat, cons, _) = box_problem(n)?;
-    let asm = fem::assembly::Assembler::new(&mesh, &[]);
-    let k = asm.stiffness(&mesh, &mat)?;
-    let mut sys = fem::system::ReducedSystem::new(
-        &asm.pattern,
-        &cons,
-        &mesh.node_tags,
-        &Ordering::Metis.into(),
-    )?;
-    let nodes_s = sys.solver().analysis_timings().ordering_s;
-    let t = Instant::now();
-    sys.factorize(sys.reduced_values(&k))?;
-    let fact_s = t.elapsed().as_secs_f64();
-    let st = sys.stats();
+    let nodes = measure_on(n, Ordering::Metis, false, "node graph")?;
     println!(
         "  METIS on the corner graph against the node graph: ordering {:.3} s against {:.3} s ({:.1}x faster); operations {:.3}x, nnz(L) {:.3}x; factorisation {:.3} s against {:.3} s ({:.3}x; {:.1} against {:.1} GFLOP/s)",
         row.ordering_s,
-        nodes_s,
-        nodes_s / row.ordering_s,
-        row.flops / st.flops,
-        row.nnz_l as f64 / st.nnz_l as f64,
+        nodes.ordering_s,
+        nodes.ordering_s / row.ordering_s,
+        row.flops / nodes.flops,
+        row.nnz_l as f64 / nodes.nnz_l as f64,
         row.factorisation_s,
-        fact_s,
-        row.factorisation_s / fact_s,
+        nodes.factorisation_s,
+        row.factorisation_s / nodes.factorisation_s,
         row.flops / row.factorisation_s / 1e9,
-        st.flops / fact_s / 1e9
+        nodes.flops / nodes.factorisation_s / 1e9
     );
     Ok(())
 }

@@ -97,7 +97,9 @@ pub fn load_rule(kind: CellKind) -> &'static Tabulation {
 /// The corner pair of every node of `mesh`, for ordering its corner
 /// graph ([`crate::linsolve::AnalysisOptions::corners`]): a corner node's
 /// own index twice, a mid-edge node's two corners. `None` for TET4,
-/// whose nodes are all corners.
+/// whose nodes are all corners. The pairs only steer the fill: any pairs
+/// (say of a mesh whose cells disagree on an edge) still give a valid
+/// ordering, hence the same factor to round-off.
 pub fn corner_pairs(mesh: &Mesh) -> Option<Vec<[usize; 2]>> {
     if mesh.cell_kind != CellKind::Tet10 {
         return None;

@@ -21,8 +21,10 @@
 //! `latchfem fig9` path the ordering is 5-7× faster (0.48 s against
 //! 0.07 s at 84k DOFs) and the factor's operations change by −7% to +8%
 //! (s = 2: 0.93×, 1.41: 1.08×, 1: 1.06×, 0.71: 0.96×); on the bench's
-//! 200k-DOF box (`latchfem bench` prints the comparison) 8.2× faster and
-//! 1.02× the operations.
+//! 200k-DOF box (`latchfem bench` prints the comparison) 8.2-9.0× faster
+//! (0.83 s saved) for 1.02× the operations, and its factorisation took
+//! 0.99-1.09× the node ordering's time in four runs (median 1.03×): there
+//! the two about cancel.
 //!
 //! A node whose corners are both absent (fully held, or ordered last) is
 //! a vertex of the corner graph itself, so every ordering is complete.

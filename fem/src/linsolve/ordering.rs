@@ -1,5 +1,7 @@
-//! Fill-reducing orderings: METIS nested dissection of the node graph,
-//! expanded to the equations of each node (the default), optionally with a
+//! Fill-reducing orderings: METIS nested dissection of the node graph, or
+//! of the corner graph of a TET10 mesh ([`super::corners`], what every
+//! `StaticModel` asks for), expanded to the equations of each node (the
+//! default), optionally with a
 //! set of nodes ordered last (their equations are then the trailing block
 //! of the factor, whose Schur complement the contact solver reads), or
 //! faer's approximate minimum degree.
@@ -29,7 +31,8 @@ fn metis_lock() -> std::sync::MutexGuard<'static, ()> {
 /// Fill-reducing ordering.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
 pub enum Ordering {
-    /// METIS nested dissection on the node graph (default).
+    /// METIS nested dissection on the node graph, or on the corner graph
+    /// with [`super::AnalysisOptions::corners`] (default).
     #[default]
     Metis,
     /// faer's approximate minimum degree on the DOF graph.
