@@ -118,6 +118,12 @@ impl Condensed {
         }
     }
 
+    /// The kept W, to be spoiled by the tests of the recovery's fallback.
+    #[cfg(test)]
+    pub(crate) fn forward_mut_for_test(&mut self) -> Option<&mut ForwardColumns> {
+        self.fwd.as_mut()
+    }
+
     /// The kept W on the candidates, while it describes every tracked row
     /// (no row outside the candidates has a solved column yet): then a
     /// load's gaps on the tracked rows are Wᵀ y with y = L⁻¹ P b.

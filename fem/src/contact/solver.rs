@@ -41,9 +41,15 @@
 //! sweep: one solve per load (`recovery`); a load sweep reuses everything.
 //! Rows outside the candidates are checked on the recovered u; one that
 //! would penetrate joins the iteration with its column solved in full.
+//! The one-sweep recovery has no iterative refinement: when its
+//! equilibrium residual fails [`crate::system::RESIDUAL_TOL`] (an
+//! ill-conditioned K̂), the load is solved again on the path with
+//! v = K̂⁻¹ b, whose solves are refined, and later loads take that path.
 
 mod batch;
 mod recovery;
+#[cfg(test)]
+mod tests;
 
 use recovery::Base;
 
@@ -119,6 +125,9 @@ pub struct ContactSolver {
     /// Last right-hand side b and its solution (reused for scaled loads).
     last_b: Vec<f64>,
     last_base: Option<Base>,
+    /// Loads take the one-sweep recovery while W is kept; false once a
+    /// recovery of that path failed its residual check.
+    forward_recovery: bool,
 }
 
 impl std::fmt::Debug for ContactSolver {
@@ -341,6 +350,7 @@ impl ContactSolver {
             trailing_dofs,
             last_b: Vec::new(),
             last_base: None,
+            forward_recovery: true,
         };
         Ok((solver, t))
     }
@@ -402,7 +412,7 @@ impl ContactSolver {
         }
         let sys = &self.model.sys;
         let b: Vec<f64> = sys.dof_of_free.iter().map(|&d| f[d] - kuc[d]).collect();
-        let forward = self.cond.forward().is_some();
+        let forward = self.forward_recovery && self.cond.forward().is_some();
         if let Some(alpha) = self.parallel_to_last(&b) {
             match &self.last_base {
                 Some(Base::Forward(y)) if forward => {
@@ -483,18 +493,27 @@ impl ContactSolver {
             let (u_f, z, s) = self.recover(&b, &base, &load, &conv)?;
             solves += s;
             let violated = self.violated_rows(&u_f, enforcement);
+            let forward = matches!(base, Base::Forward(_));
             if violated.is_empty() {
+                let active = conv.iterate.active.clone();
                 let mut it = conv.iterate;
                 it.z = z;
-                return self.finish(u_f, it, b, log, solves);
+                match self.finish(u_f, it, b.clone(), log.clone(), solves) {
+                    Err(FemError::Residual { .. }) if forward => {
+                        // The one-sweep recovery is not refined: solve
+                        // again with v in full, and keep that path.
+                        self.forward_recovery = false;
+                        base = self.full_base(&b, &mut solves)?;
+                        (start, added) = (active, 0);
+                        continue;
+                    }
+                    done => return done,
+                }
             }
             drop(load);
             // The rows joining need G_j v: solve v in full (rare).
-            if let Base::Forward(_) = base {
-                let mut v = b.clone();
-                self.model.sys.solve_reduced(&mut v, 1)?;
-                solves += 1;
-                base = Base::Full(v);
+            if forward {
+                base = self.full_base(&b, &mut solves)?;
             }
             solves += self
                 .cond
@@ -503,6 +522,14 @@ impl ContactSolver {
             start = conv.iterate.active.clone();
             start.extend(violated);
         }
+    }
+
+    /// v = K̂⁻¹ b, refined, as a base; counts its solve.
+    fn full_base(&self, b: &[f64], solves: &mut usize) -> Result<Base> {
+        let mut v = b.to_vec();
+        self.model.sys.solve_reduced(&mut v, 1)?;
+        *solves += 1;
+        Ok(Base::Full(v))
     }
 
     /// Rows outside the tracked set that the recovered `u_f` violates.

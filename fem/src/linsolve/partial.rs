@@ -78,6 +78,13 @@ pub struct ForwardColumns {
 }
 
 impl ForwardColumns {
+    /// Scales every stored entry by `factor`: a W that no longer equals
+    /// L⁻¹ P Gᵀ, for the tests of the recovery's fallback.
+    #[cfg(test)]
+    pub(crate) fn scale_for_test(&mut self, factor: f64) {
+        self.w.iter_mut().for_each(|x| *x *= factor);
+    }
+
     /// Number of columns.
     pub fn n_cols(&self) -> usize {
         self.pos.len()

@@ -17,6 +17,8 @@ struct Pending {
     conv: active_set::Converged,
     log: Vec<IterationRecord>,
     solves: usize,
+    /// Recovered by the one-sweep path ([`Base::Forward`]).
+    forward: bool,
 }
 
 /// A converged load ready to finish: (u_f, refined z, its data).
@@ -27,7 +29,9 @@ impl ContactSolver {
     /// [`ContactSolver::solve`] would one after the other, with the
     /// recovery solves batched. A load whose recovered displacement
     /// violates a row outside the tracked set is solved again on its own
-    /// (which adds that row's column). Returns per load the displacement
+    /// (which adds that row's column), as is one whose one-sweep recovery
+    /// fails its residual check (on the path with v in full, as
+    /// [`ContactSolver::solve`] does). Returns per load the displacement
     /// (m, all DOFs) and the report; `solves` counts the right-hand sides
     /// the load used.
     pub fn solve_many(
@@ -64,7 +68,13 @@ impl ContactSolver {
                     let mut it = p.conv.iterate;
                     it.z = z;
                     let kuq = ku.next().expect("one product per recovered load");
-                    out.push(self.finish_with(u_f, kuq, it, p.b, p.log, p.solves)?);
+                    match self.finish_with(u_f, kuq, it, p.b, p.log, p.solves) {
+                        Err(FemError::Residual { .. }) if p.forward => {
+                            self.forward_recovery = false;
+                            out.push(self.solve(f, enforcement, opts)?);
+                        }
+                        done => out.push(done?),
+                    }
                 }
                 None => out.push(self.solve(f, enforcement, opts)?),
             }
@@ -85,7 +95,7 @@ impl ContactSolver {
         let mut loads = Vec::with_capacity(sols.len());
         let bases: Vec<&Base> = sols.iter().map(|(_, base, _)| base).collect();
         let gvs = self.rows_times_many(&bases);
-        for ((b, _, s), gv) in sols.iter().zip(&gvs) {
+        for ((b, base, s), gv) in sols.iter().zip(&gvs) {
             let load = self.load_from(gv, enforcement);
             let mut log = Vec::new();
             let conv = active_set::iterate(
@@ -103,6 +113,7 @@ impl ContactSolver {
                 conv,
                 log,
                 solves: *s,
+                forward: matches!(base, Base::Forward(_)),
             });
             loads.push(load);
         }

@@ -1,0 +1,132 @@
+//! The fallback of the one-sweep recovery: a load whose recovered
+//! displacement fails the equilibrium residual check is solved again on
+//! the path with v = K̂⁻¹ b, alone and in a batch.
+//!
+//! No well-posed mesh of the suite makes the unrefined one-sweep recovery
+//! fail (its residual is round-off), so the tests spoil the kept
+//! W = L⁻¹ P Gᵀ by a relative 1e-5 after the condensed system was formed
+//! from it: the one-sweep recovery then leaves an equilibrium residual of
+//! that order, far above `RESIDUAL_TOL` = 1e-8, while the other path never
+//! reads W (its gaps are G v and its recovery solves are refined).
+
+use super::ContactSolver;
+use crate::bc::Constraints;
+use crate::contact::{ContactOptions, ContactPair, Enforcement, Master, MortarOperator};
+use crate::linsolve::Ordering;
+use crate::material::Material;
+use crate::mesh::Mesh;
+
+const E: f64 = 169e9;
+
+/// The small pair-quarter mesh of the suite (two TET10 bodies touching
+/// on their round faces; body B held only by contact).
+fn mesh() -> Mesh {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../meshes/pair_quarter_small_tet10.msh");
+    crate::io::gmsh::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// The pair-quarter scene's contact model (body A clamped, both symmetry
+/// planes), W spoiled by the factor `spoil` (1 keeps it).
+fn model(m: &Mesh, spoil: f64) -> ContactSolver {
+    let mut c = Constraints::new(3 * m.n_nodes());
+    for (group, mask) in [
+        ("fixed_a", [true; 3]),
+        ("sym_x_a", [true, false, false]),
+        ("sym_z_a", [false, false, true]),
+        ("sym_x_b", [true, false, false]),
+        ("sym_z_b", [false, false, true]),
+    ] {
+        c.fix_nodes(&m.surface_nodes(group).unwrap(), mask, [0.0; 3]);
+    }
+    let pairs = [ContactPair {
+        slave: "contact_b".into(),
+        master: Master::Surface("contact_a".into()),
+    }];
+    let ops = MortarOperator::new(m, &pairs).unwrap();
+    let mat = Material::isotropic(E, 0.22).unwrap();
+    let (mut s, _) =
+        ContactSolver::new(m, &mat, E, c, ops, Ordering::Metis, Default::default()).unwrap();
+    let w = s.cond.forward_mut_for_test().expect("W is kept by default");
+    w.scale_for_test(spoil);
+    s
+}
+
+/// A quarter of the force `total` (N) on body B's loaded face, toward A.
+fn load(m: &Mesh, total: f64) -> Vec<f64> {
+    let mut f = vec![0.0; 3 * m.n_nodes()];
+    crate::surface::add_total_force(m, "load_b", [0.0, -total / 4.0, 0.0], &mut f).unwrap();
+    f
+}
+
+/// max |u − v| / max |v|.
+fn rel_diff(u: &[f64], v: &[f64]) -> f64 {
+    let scale = v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let d = u
+        .iter()
+        .zip(v)
+        .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
+    d / scale
+}
+
+/// Both accepted solutions have an equilibrium residual below
+/// RESIDUAL_TOL = 1e-8 on the same factor and the same active set, so they
+/// differ by the conditioning of this small model times their residuals;
+/// measured 3.6e-15 and 7.5e-15, so 1e-9 leaves a wide margin and
+/// still fails for a fallback that kept the spoiled W's answer (1e-5).
+const SAME: f64 = 1e-9;
+
+#[test]
+fn a_failed_one_sweep_recovery_falls_back_to_the_full_path() {
+    let m = mesh();
+    let (fa, fb) = (load(&m, 5e-3), load(&m, 1e-2));
+    let opts = ContactOptions::default();
+    let mut good = model(&m, 1.0);
+    let (ua, ra) = good.solve(&fa, Enforcement::Exact, opts).unwrap();
+    let (ub, _) = good.solve(&fb, Enforcement::Exact, opts).unwrap();
+    // The premise: the unspoiled model recovers in one solve per load.
+    assert_eq!(ra.solves, 1, "the one-sweep path was not taken");
+
+    let mut bad = model(&m, 1.0 + 1e-5);
+    let (u, r) = bad.solve(&fa, Enforcement::Exact, opts).unwrap();
+    let d = rel_diff(&u, &ua);
+    assert!(d <= SAME, "fallback differs by {d:.1e}");
+    assert!(r.residual <= crate::system::RESIDUAL_TOL);
+    // v in full, then at least one refined recovery solve.
+    assert!(
+        r.solves >= 2,
+        "{} solves: the fallback was not taken",
+        r.solves
+    );
+    assert!(
+        !bad.forward_recovery,
+        "later loads would retry the spoiled W"
+    );
+    // The next load takes the full path at once (reusing v scaled: this
+    // load is parallel to the last).
+    let (u, r) = bad.solve(&fb, Enforcement::Exact, opts).unwrap();
+    let d = rel_diff(&u, &ub);
+    assert!(d <= SAME, "the next load differs by {d:.1e}");
+    assert!(r.residual <= crate::system::RESIDUAL_TOL);
+}
+
+#[test]
+fn a_batch_falls_back_load_by_load() {
+    let m = mesh();
+    let fs = vec![load(&m, 5e-3), load(&m, 1e-2)];
+    let opts = ContactOptions::default();
+    let mut good = model(&m, 1.0);
+    let want = good.solve_many(&fs, Enforcement::Exact, opts).unwrap();
+    let mut bad = model(&m, 1.0 + 1e-5);
+    let got = bad.solve_many(&fs, Enforcement::Exact, opts).unwrap();
+    assert!(
+        want.iter().all(|(_, r)| r.solves == 1),
+        "the premise: one solve per load without the spoil"
+    );
+    assert!(!bad.forward_recovery, "the fallback was not taken");
+    for ((u, r), (v, _)) in got.iter().zip(&want) {
+        let d = rel_diff(u, v);
+        assert!(d <= SAME, "fallback differs by {d:.1e}");
+        assert!(r.residual <= crate::system::RESIDUAL_TOL);
+    }
+}
