@@ -9,6 +9,7 @@ pub mod contact_law;
 pub mod experiment;
 pub mod export_ccx;
 pub mod fig9;
+pub mod hugepages;
 pub mod latch;
 pub mod law;
 pub mod plot;

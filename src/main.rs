@@ -3,6 +3,11 @@
 use clap::{Parser, Subcommand};
 use latchfem::cli;
 
+/// The system allocator, with large blocks on transparent huge pages
+/// (fewer page faults; `latchfem::hugepages`).
+#[global_allocator]
+static ALLOC: latchfem::hugepages::HugePages = latchfem::hugepages::HugePages;
+
 /// latchfem: contact model verification for a latching MEMS shock sensor.
 #[derive(Debug, Parser)]
 #[command(version = concat!(env!("CARGO_PKG_VERSION"), " (", env!("LATCHFEM_COMMIT"), ")"), about)]

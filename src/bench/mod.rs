@@ -344,7 +344,10 @@ impl Peak {
 /// Runs the benchmark and prints a table.
 pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
     let threads = rayon::current_num_threads();
-    println!("latchfem bench: {threads} threads");
+    println!(
+        "latchfem bench: {threads} threads; transparent huge pages: {} (large blocks advised, src/hugepages.rs)",
+        crate::hugepages::thp_mode().unwrap_or_else(|| "unknown".into())
+    );
     let peak1 = Peak::measure(threads);
     // The best peak measured so far in the run (the percentages after the
     // factorisation comparison use both measurements).

@@ -1,0 +1,140 @@
+//! The command line's memory allocator: the system allocator, with every
+//! large block advised for transparent huge pages (2 MiB).
+//!
+//! A certified `fig9` run touches about 0.9 GB of fresh memory (factors,
+//! stiffness blocks, the kept forward columns W), and with 4 KiB pages
+//! that is about 230,000 page faults: a fifth of the process's CPU time in
+//! a profile (`perf record` of `latchfem fig9`, 2026-12-24). Linux maps a
+//! huge page per fault in a region advised with `MADV_HUGEPAGE` when
+//! `/sys/kernel/mm/transparent_hugepage/enabled` is `madvise` or
+//! `always`. Measured on the 2-core AMD host (2026-12-24 02:17-02:40 UTC,
+//! 16 interleaved pairs of `latchfem fig9` against the same commit without
+//! this allocator): 56,000-64,000 page faults instead of 230,000, and the
+//! levels' time 0.89× (median; 0.78-1.09, faster in 15 of the 16 pairs;
+//! 1.53 s against 1.73 s), with the same fig9.csv to the last bit. With
+//! THP set to `never` the advice is ignored and nothing changes.
+//!
+//! Only the whole 2 MiB pages inside a block of at least [`LARGE`] bytes
+//! are advised, so no memory outside the block changes its advice; the
+//! cost is that a huge page is resident as a whole once any byte of it is
+//! touched (at most 2 MiB per block beyond what 4 KiB pages would hold).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+
+/// Blocks at least this large (bytes) are advised.
+pub const LARGE: usize = 4 << 20;
+
+/// A transparent huge page, bytes.
+const HUGE_PAGE: usize = 2 << 20;
+
+/// [`System`], with blocks of at least [`LARGE`] bytes advised for
+/// transparent huge pages.
+#[derive(Copy, Clone, Debug, Default)]
+pub struct HugePages;
+
+/// Advises the whole huge pages inside `[p, p + size)`.
+fn advise(p: *mut u8, size: usize) {
+    if p.is_null() || size < LARGE {
+        return;
+    }
+    let start = (p as usize).next_multiple_of(HUGE_PAGE);
+    let end = (p as usize + size) / HUGE_PAGE * HUGE_PAGE;
+    if end > start {
+        #[cfg(target_os = "linux")]
+        // SAFETY: the range lies inside a block this allocator just
+        // returned; the advice changes how its pages are backed, never
+        // their contents, and a refusal (EINVAL where THP is absent) is
+        // harmless.
+        unsafe {
+            libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
+        }
+    }
+}
+
+// SAFETY: every method delegates to `System` with the same arguments; the
+// advice neither moves nor changes a block.
+unsafe impl GlobalAlloc for HugePages {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc(layout) };
+        advise(p, layout.size());
+        p
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc_zeroed(layout) };
+        advise(p, layout.size());
+        p
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let p = unsafe { System.realloc(ptr, layout, new_size) };
+        advise(p, new_size);
+        p
+    }
+}
+
+/// The kernel's transparent-huge-page mode (the bracketed word of
+/// `/sys/kernel/mm/transparent_hugepage/enabled`: always, madvise or
+/// never), if it can be read.
+pub fn thp_mode() -> Option<String> {
+    let s = std::fs::read_to_string("/sys/kernel/mm/transparent_hugepage/enabled").ok()?;
+    let a = s.find('[')?;
+    let b = s[a..].find(']')?;
+    Some(s[a + 1..a + b].to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Blocks through the allocator hold what was written, come zeroed
+    /// from `alloc_zeroed` and keep their contents through `realloc`, for
+    /// sizes below, at and far above the advised threshold, at the
+    /// alignments a Vec<f64> and a SIMD buffer ask for.
+    #[test]
+    fn blocks_behave_as_the_system_allocator_gives_them() {
+        let a = HugePages;
+        for &size in &[64, LARGE - 8, LARGE, 3 * LARGE + 12_345] {
+            for &align in &[8usize, 64] {
+                let l = Layout::from_size_align(size, align).unwrap();
+                unsafe {
+                    let z = a.alloc_zeroed(l);
+                    assert!(!z.is_null() && z as usize % align == 0);
+                    let zs = std::slice::from_raw_parts(z, size);
+                    assert!(zs.iter().all(|&b| b == 0), "alloc_zeroed of {size}");
+                    a.dealloc(z, l);
+
+                    let p = a.alloc(l);
+                    assert!(!p.is_null() && p as usize % align == 0);
+                    for i in (0..size).step_by(4093) {
+                        *p.add(i) = (i % 251) as u8;
+                    }
+                    let grown = 2 * size + 1;
+                    let q = a.realloc(p, l, grown);
+                    assert!(!q.is_null());
+                    for i in (0..size).step_by(4093) {
+                        assert_eq!(
+                            *q.add(i),
+                            (i % 251) as u8,
+                            "realloc of {size} lost byte {i}"
+                        );
+                    }
+                    *q.add(grown - 1) = 7;
+                    a.dealloc(q, Layout::from_size_align(grown, align).unwrap());
+                }
+            }
+        }
+    }
+
+    /// The mode parser reads the bracketed word.
+    #[test]
+    fn thp_mode_is_one_of_the_kernels_words() {
+        if let Some(m) = thp_mode() {
+            assert!(["always", "madvise", "never"].contains(&m.as_str()), "{m}");
+        }
+    }
+}
