@@ -130,6 +130,54 @@ mod tests {
         }
     }
 
+    /// The VmFlags of the mapping holding `addr`, from /proc/self/smaps.
+    fn vm_flags(addr: usize) -> Option<String> {
+        let smaps = std::fs::read_to_string("/proc/self/smaps").ok()?;
+        let mut inside = false;
+        for line in smaps.lines() {
+            let head = line.split_whitespace().next().unwrap_or("");
+            if let Some((a, b)) = head.split_once('-') {
+                if let (Ok(a), Ok(b)) = (usize::from_str_radix(a, 16), usize::from_str_radix(b, 16))
+                {
+                    inside = a <= addr && addr < b;
+                    continue;
+                }
+            }
+            if inside {
+                if let Some(f) = line.strip_prefix("VmFlags:") {
+                    return Some(f.trim().to_string());
+                }
+            }
+        }
+        None
+    }
+
+    /// A large block's whole huge pages carry the kernel's huge-page advice
+    /// (VmFlags `hg`): the advice is a flag of the mapping, so this holds
+    /// whether or not the kernel then finds free huge pages. Where the
+    /// kernel has no transparent huge pages (no sysfs file) there is no
+    /// advice to check.
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn a_large_block_is_advised_for_huge_pages() {
+        if thp_mode().is_none() {
+            eprintln!("skipped: this kernel has no transparent huge pages");
+            return;
+        }
+        let l = Layout::from_size_align(4 * LARGE, 8).unwrap();
+        unsafe {
+            let p = HugePages.alloc(l);
+            assert!(!p.is_null());
+            let inner = (p as usize).next_multiple_of(HUGE_PAGE);
+            let flags = vm_flags(inner).expect("the block's mapping is in /proc/self/smaps");
+            HugePages.dealloc(p, l);
+            assert!(
+                flags.split_whitespace().any(|f| f == "hg"),
+                "VmFlags of the block: {flags}"
+            );
+        }
+    }
+
     /// The mode parser reads the bracketed word.
     #[test]
     fn thp_mode_is_one_of_the_kernels_words() {
