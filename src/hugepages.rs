@@ -17,7 +17,9 @@
 //! Only the whole 2 MiB pages inside a block of at least [`LARGE`] bytes
 //! are advised, so no memory outside the block changes its advice; the
 //! cost is that a huge page is resident as a whole once any byte of it is
-//! touched (at most 2 MiB per block beyond what 4 KiB pages would hold).
+//! touched: a block filled from its start holds at most one partly used
+//! huge page (2 MiB) more than with 4 KiB pages, a block touched sparsely
+//! more.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 

@@ -91,7 +91,7 @@ impl StaticModel {
         let pattern_s = t0.elapsed().as_secs_f64();
         // The f32 factor is made by faer's loop, on faer's structure.
         let mut analysis = setup.analysis.clone();
-        // METIS on the corner graph: measured, 5-8x faster orderings and
+        // METIS on the corner graph: measured, 5-9x faster orderings and
         // 0.93-1.08x the operations (linsolve::corners).
         if analysis.corners.is_none() {
             analysis.corners = crate::element::corner_pairs(mesh);

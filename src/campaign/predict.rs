@@ -35,6 +35,16 @@
 //! | r = 40 µm, a = 25 and 100 µm, the 8 Fig. 9 forces, two-body | 2 → 1.41 → 1 | 2.83-3.26, 3.53-3.73 | 2.67-4.18, 2.69-5.41 |
 //! | r = 40 µm, a = 22.8 µm, the 8 Fig. 9 forces, two-body (`fig9 --tolerance 1e-3`) | 2 → … → 0.71 | 3.77, 3.35, 2.94 | 3.95, 3.50, 3.84 |
 //!
+//! The first three levels are solved at once (`law::certify`), so their
+//! peaks add up instead of following one another: for the paper's design
+//! at the 8 Fig. 9 forces with tangents (`law --tolerance 1e-2`, three
+//! levels, 2026-12-24, AMD host) the run's peak was 685 MB against the
+//! probe's 62.6 MB, 10.9× against the 16× that the model gives three
+//! levels. With every level at the largest measured growth (3.94) the
+//! three together could reach 1 + 3.94 + 3.94² ≈ 20.5×, above 16×: the
+//! coarse levels' peaks come early and pass, and `tests/campaign.rs`
+//! checks the prediction on every design it runs.
+//!
 //! The peak grows with the factor, nnz(L), and the time with its flops,
 //! faster on the finer levels. `tests/campaign.rs` checks that every
 //! design it runs stays below its predicted peak. A design that stops

@@ -218,7 +218,8 @@ mod tests {
     /// measured 5.6e-14). The operations: measured 0.93-1.08× on the
     /// `latchfem fig9` levels and 1.02× on the bench box, but 1.17× on
     /// this small box (at most 120 corners); 1.25
-    /// fails a worse placement (the later corner gave 8.7×).
+    /// fails a worse placement (each mid-edge node with its later corner:
+    /// 4.8× on this box, checked by that change; 8.7× on a `fig9` level).
     #[test]
     fn corner_ordering_solves_like_the_node_ordering() {
         let (mesh, asm) = box_mesh();
