@@ -102,6 +102,46 @@ pub fn tool_version(cmd: &str, args: &[&str]) -> String {
         .unwrap_or_else(|| "unknown".into())
 }
 
+/// Write rates of fresh and of reused memory, GB/s.
+#[derive(Clone, Copy, Debug)]
+pub struct TouchRates {
+    /// The first write of a fresh block: every page faults in, is zeroed
+    /// by the kernel and, on a virtual machine whose host takes back the
+    /// guest's free pages (free page reporting), backed by the host again.
+    pub first_gbs: f64,
+    /// The second write of the same block: the memory's write rate.
+    pub rewrite_gbs: f64,
+}
+
+/// Bytes of the block [`touch_rates`] writes: large against the caches,
+/// small against the memory of any machine the suite runs on.
+pub const TOUCH_BYTES: usize = 256 << 20;
+
+/// Measures [`TouchRates`] on one block of [`TOUCH_BYTES`] (allocated by
+/// the process's allocator, so with its huge-page advice): what every
+/// fresh factor, matrix and work array of a run costs per byte before its
+/// first use. On the 2-core AMD VM (2026-12-24) a probe in C gave 0.55-0.95
+/// GB/s for the first write of fresh memory and 18-20 GB/s for the
+/// rewrite (6 GB/s for the first write of memory freed a moment before,
+/// which the host had not taken back yet).
+pub fn touch_rates() -> TouchRates {
+    let n = TOUCH_BYTES / std::mem::size_of::<f64>();
+    let mut v: Vec<f64> = Vec::with_capacity(n);
+    let t = std::time::Instant::now();
+    v.resize(n, 1.0);
+    let first = t.elapsed().as_secs_f64();
+    std::hint::black_box(&mut v);
+    let t = std::time::Instant::now();
+    v.fill(2.0);
+    let again = t.elapsed().as_secs_f64();
+    std::hint::black_box(&v);
+    let gbs = |s: f64| TOUCH_BYTES as f64 / s.max(f64::MIN_POSITIVE) / 1e9;
+    TouchRates {
+        first_gbs: gbs(first),
+        rewrite_gbs: gbs(again),
+    }
+}
+
 /// Independent FMA chains of the peak loop. A chain waits for its own
 /// last result (4 cycles on Zen 3 and on Sapphire Rapids), so with two FMA
 /// units 8 chains are needed to keep both busy; 12 leave a margin and fit
@@ -258,6 +298,16 @@ mod tests {
         assert!(super::SOLVER_FINGERPRINT
             .chars()
             .all(|c| c.is_ascii_hexdigit()));
+    }
+
+    /// Both write rates come out as numbers (finite, positive): the
+    /// bench prints them. Their values are the machine's, so no test
+    /// compares them (no wall-clock asserts).
+    #[test]
+    fn touch_rates_are_measured() {
+        let r = super::touch_rates();
+        assert!(r.first_gbs.is_finite() && r.first_gbs > 0.0, "{r:?}");
+        assert!(r.rewrite_gbs.is_finite() && r.rewrite_gbs > 0.0, "{r:?}");
     }
 
     /// The UTC time has the report's shape.

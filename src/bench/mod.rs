@@ -348,6 +348,13 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
         "latchfem bench: {threads} threads; transparent huge pages: {} (large blocks advised, src/hugepages.rs)",
         crate::hugepages::thp_mode().unwrap_or_else(|| "unknown".into())
     );
+    let touch = crate::sysinfo::touch_rates();
+    println!(
+        "  fresh memory: first write {:.2} GB/s, rewrite {:.1} GB/s ({:.0} MiB; the first write pays the page faults, the kernel's zeroing and, on a VM, the host's backing: every fresh byte of a run costs that before its use)",
+        touch.first_gbs,
+        touch.rewrite_gbs,
+        crate::sysinfo::TOUCH_BYTES as f64 / (1 << 20) as f64
+    );
     let peak1 = Peak::measure(threads);
     // The best peak measured so far in the run (the percentages after the
     // factorisation comparison use both measurements).
