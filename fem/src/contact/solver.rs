@@ -195,6 +195,24 @@ fn candidate_rows(
     (chosen, nodes.into_iter().collect())
 }
 
+/// The nodes of the couplings of C0, ordered last in the factor of the
+/// forward-solve condensation. C0's rows tie a slave node to the master
+/// face across the initial contact line, so in a two-body scene their
+/// nodes are all that joins the bodies: ordered last they are the top
+/// separator, and the bodies' subtrees factorise independently, as in the
+/// elasticity model of the bodies held apart. Left to METIS, whose
+/// bisection balances the two halves, the top separators cut through the
+/// larger body: on the default scene (212,625 free DOFs) 38% of the
+/// operations then fell in the top part of the tree-parallel
+/// factorisation, against 0.3% with these 222 nodes last (and 163.8M
+/// against 164.2M factor entries).
+fn separator_nodes(couplings: &[Vec<usize>]) -> Vec<usize> {
+    let mut nodes: Vec<usize> = couplings.iter().flatten().copied().collect();
+    nodes.sort_unstable();
+    nodes.dedup();
+    nodes
+}
+
 /// Supports of the rows of C0 for the rigid-mode check: a touching row
 /// supports the bodies on both of its sides, at the slave node and at the
 /// master face's nodes (on another body).
@@ -287,10 +305,6 @@ impl ContactSolver {
             Ordering::Metis => candidate_rows(&ops, &c0, candidates),
             Ordering::Amd => (Vec::new(), Vec::new()),
         };
-        let last_nodes = match candidates.condensation {
-            Condensation::TrailingBlock => cand_nodes,
-            Condensation::ForwardSolve => Vec::new(),
-        };
         let couplings: Vec<Vec<usize>> = c0
             .iter()
             .map(|&j| {
@@ -299,6 +313,11 @@ impl ContactSolver {
                 nodes
             })
             .collect();
+        let last_nodes = match (candidates.condensation, ordering) {
+            (Condensation::TrailingBlock, _) => cand_nodes,
+            (Condensation::ForwardSolve, Ordering::Metis) => separator_nodes(&couplings),
+            (Condensation::ForwardSolve, Ordering::Amd) => Vec::new(),
+        };
         let setup = ModelSetup {
             analysis: AnalysisOptions {
                 ordering,
@@ -335,7 +354,10 @@ impl ContactSolver {
             factorisation: model.timings.factorisation,
             condensed: t3.elapsed().as_secs_f64(),
         };
-        let trailing_dofs = model.sys.last_equations().len();
+        let trailing_dofs = match candidates.condensation {
+            Condensation::TrailingBlock => model.sys.last_equations().len(),
+            Condensation::ForwardSolve => 0,
+        };
         let solver = ContactSolver {
             model,
             ops,

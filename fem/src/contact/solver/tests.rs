@@ -1,6 +1,7 @@
 //! The fallback of the one-sweep recovery: a load whose recovered
 //! displacement fails the equilibrium residual check is solved again on
-//! the path with v = K̂⁻¹ b, alone and in a batch.
+//! the path with v = K̂⁻¹ b, alone and in a batch. And the factor's
+//! ordering: the nodes of C0 last, so that the bodies factorise apart.
 //!
 //! No well-posed mesh of the suite makes the unrefined one-sweep recovery
 //! fail (its residual is round-off), so the tests spoil the kept
@@ -128,5 +129,57 @@ fn a_batch_falls_back_load_by_load() {
         let d = rel_diff(u, v);
         assert!(d <= SAME, "fallback differs by {d:.1e}");
         assert!(r.residual <= crate::system::RESIDUAL_TOL);
+    }
+}
+
+/// The nodes of C0 are the trailing equations of the factor, the bodies'
+/// separator: below them the bodies factorise apart. With P K̂ Pᵀ = L Lᵀ
+/// and no column of L below the separator reaching the other body, a unit
+/// load on one body, swept forward, cut off at the separator's pivots and
+/// swept back, is exactly zero on the other body (those entries are only
+/// ever products with zeros). With the ordering left to METIS nothing is
+/// ordered last, and the sweeps give the full K̂⁻¹ e, which the stiff C0
+/// springs spread over both bodies: checked to fail.
+#[test]
+fn the_bodies_factorise_apart_below_the_nodes_of_c0() {
+    let m = mesh();
+    let s = model(&m, 1.0);
+    assert_eq!(s.trailing_dofs(), 0, "no trailing-block condensation here");
+    let mut nodes: Vec<usize> =
+        s.c0.iter()
+            .flat_map(|&j| s.ops.rows[j].dofs.iter().map(|d| d / 3))
+            .collect();
+    nodes.sort_unstable();
+    nodes.dedup();
+    let sys = &s.model.sys;
+    let want: std::collections::BTreeSet<usize> = nodes
+        .iter()
+        .flat_map(|&n| (0..3).map(move |c| 3 * n + c))
+        .filter(|&d| sys.free_of_dof[d] != crate::system::FIXED)
+        .map(|d| sys.free_of_dof[d])
+        .collect();
+    let tail: std::collections::BTreeSet<usize> = sys.last_equations().into_iter().collect();
+    assert!(!want.is_empty(), "the premise: C0 has free equations");
+    assert_eq!(tail, want, "the trailing equations are C0's");
+    let body = crate::contact::post::node_bodies(&m);
+    let body_of = |f: usize| body[sys.dof_of_free[f] / 3];
+    let (n, n_last) = (sys.n_free(), sys.solver().n_last());
+    let bodies: std::collections::BTreeSet<usize> = (0..n).map(body_of).collect();
+    assert_eq!(bodies.len(), 2, "the premise: two bodies");
+    for &b in &bodies {
+        let own: Vec<usize> = (0..n)
+            .filter(|&f| body_of(f) == b && !tail.contains(&f))
+            .collect();
+        for &i in &[own[0], own[own.len() / 2], own[own.len() - 1]] {
+            let mut y = vec![0.0; n];
+            y[i] = 1.0;
+            assert!(sys.solver().forward_in_place(&mut y, 1));
+            y[n - n_last..].fill(0.0);
+            assert!(sys.solver().backward_in_place(&mut y, 1));
+            assert!(y[i] > 0.0, "the premise: the load's own entry");
+            let other = (0..n).filter(|&f| body_of(f) != b && !tail.contains(&f));
+            let leak = other.map(|f| y[f].abs()).fold(0.0f64, f64::max);
+            assert_eq!(leak, 0.0, "body {b}'s equation {i} reaches the other body");
+        }
     }
 }
