@@ -872,7 +872,7 @@ fn condensations_agree() {
     assert_eq!(
         fwd.trailing_dofs(),
         0,
-        "the forward solve orders nothing last"
+        "the forward solve condenses from no trailing block (it orders only C0's nodes last)"
     );
     assert!(
         tb.trailing_dofs() > 0,
