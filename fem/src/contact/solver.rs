@@ -196,28 +196,41 @@ fn candidate_rows(
 }
 
 /// The nodes of the couplings of C0, ordered last in the factor of the
-/// forward-solve condensation. C0's rows tie a slave node to the master
-/// face across the initial contact line, so in a two-body scene their
-/// nodes are all that joins the bodies: ordered last they are the top
+/// forward-solve condensation when they join two or more bodies and are
+/// few (empty otherwise). C0's rows tie a slave node to the master face
+/// across the initial contact line, so in a two-body scene their nodes
+/// are all that joins the bodies: ordered last they are the top
 /// separator, and the bodies' subtrees factorise independently, as in the
 /// elasticity model of the bodies held apart. Left to METIS, whose
 /// bisection balances the two halves, the top separators cut through the
 /// larger body: on the default scene (212,625 free DOFs) 38% of the
 /// operations then fell in the top part of the tree-parallel
 /// factorisation, against 0.3% with these 222 nodes last (and 163.8M
-/// against 164.2M factor entries).
-fn separator_nodes(couplings: &[Vec<usize>]) -> Vec<usize> {
+/// against 164.2M factor entries; the factorisation took a median 0.81×
+/// the time). On one body against a rigid plane (plane-quarter) they
+/// separate nothing: there they gave 1.03× the operations and a larger
+/// top part, so such scenes keep METIS's order. And a conforming contact
+/// can make C0 a whole surface, whose dense trailing block would cost more
+/// than it saves: the nodes are ordered last only while their equations
+/// are at most (3 × nodes)^(2/3), the size of a top separator of a 3D
+/// nested dissection of the mesh (3,560 equations on the default scene
+/// against C0's 666).
+fn separator_nodes(node_body: &[usize], couplings: &[Vec<usize>]) -> Vec<usize> {
     let mut nodes: Vec<usize> = couplings.iter().flatten().copied().collect();
     nodes.sort_unstable();
     nodes.dedup();
+    let bodies: std::collections::BTreeSet<usize> = nodes.iter().map(|&n| node_body[n]).collect();
+    let cap = (3.0 * node_body.len() as f64).powf(2.0 / 3.0);
+    if bodies.len() < 2 || 3.0 * nodes.len() as f64 > cap {
+        return Vec::new();
+    }
     nodes
 }
 
 /// Supports of the rows of C0 for the rigid-mode check: a touching row
 /// supports the bodies on both of its sides, at the slave node and at the
 /// master face's nodes (on another body).
-fn c0_supports(mesh: &Mesh, ops: &MortarOperator, c0: &[usize]) -> Vec<Support> {
-    let node_body = node_bodies(mesh);
+fn c0_supports(node_body: &[usize], ops: &MortarOperator, c0: &[usize]) -> Vec<Support> {
     c0.iter()
         .flat_map(|&j| {
             let r = &ops.rows[j];
@@ -305,6 +318,7 @@ impl ContactSolver {
             Ordering::Metis => candidate_rows(&ops, &c0, candidates),
             Ordering::Amd => (Vec::new(), Vec::new()),
         };
+        let node_body = node_bodies(mesh);
         let couplings: Vec<Vec<usize>> = c0
             .iter()
             .map(|&j| {
@@ -315,7 +329,9 @@ impl ContactSolver {
             .collect();
         let last_nodes = match (candidates.condensation, ordering) {
             (Condensation::TrailingBlock, _) => cand_nodes,
-            (Condensation::ForwardSolve, Ordering::Metis) => separator_nodes(&couplings),
+            (Condensation::ForwardSolve, Ordering::Metis) => {
+                separator_nodes(&node_body, &couplings)
+            }
             (Condensation::ForwardSolve, Ordering::Amd) => Vec::new(),
         };
         let setup = ModelSetup {
@@ -325,7 +341,7 @@ impl ContactSolver {
                 ..AnalysisOptions::default()
             },
             couplings,
-            supports: c0_supports(mesh, &ops, &c0),
+            supports: c0_supports(&node_body, &ops, &c0),
             // The condensed system and its recovery need the f64 factor.
             precision: crate::system::Precision::Double,
         };

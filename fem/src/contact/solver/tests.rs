@@ -10,7 +10,7 @@
 //! that order, far above `RESIDUAL_TOL` = 1e-8, while the other path never
 //! reads W (its gaps are G v and its recovery solves are refined).
 
-use super::ContactSolver;
+use super::{separator_nodes, ContactSolver};
 use crate::bc::Constraints;
 use crate::contact::{ContactOptions, ContactPair, Enforcement, Master, MortarOperator};
 use crate::linsolve::Ordering;
@@ -182,4 +182,25 @@ fn the_bodies_factorise_apart_below_the_nodes_of_c0() {
             assert_eq!(leak, 0.0, "body {b}'s equation {i} reaches the other body");
         }
     }
+}
+
+/// The nodes of C0 are ordered last only where they separate bodies and
+/// are few: nodes of one body (a body on a rigid plane) give no
+/// separator, and neither do more equations than (3 × nodes)^(2/3).
+#[test]
+fn the_separator_needs_two_bodies_and_few_nodes() {
+    // 1000 nodes: the cap is 3000^(2/3) ≈ 208 equations, 69 nodes.
+    let mut body = vec![0usize; 1000];
+    body[500..].fill(1);
+    let two = vec![vec![3, 1, 600], vec![600, 601]];
+    assert_eq!(separator_nodes(&body, &two), vec![1, 3, 600, 601]);
+    let one = vec![vec![3, 1], vec![2]];
+    assert!(separator_nodes(&body, &one).is_empty(), "one body");
+    let many: Vec<Vec<usize>> = (0..35).map(|i| vec![i, 500 + i]).collect();
+    assert!(
+        separator_nodes(&body, &many).is_empty(),
+        "70 nodes, 210 equations"
+    );
+    let fits: Vec<Vec<usize>> = (0..34).map(|i| vec![i, 500 + i]).collect();
+    assert_eq!(separator_nodes(&body, &fits).len(), 68, "204 equations");
 }
