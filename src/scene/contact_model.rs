@@ -138,8 +138,6 @@ pub fn contact_model_for(
 pub struct ContactLoadResult {
     /// Displacement, m.
     pub u: Vec<f64>,
-    /// Reaction K u − f, N.
-    pub reaction: Vec<f64>,
     /// The solver's report.
     pub report: fem::contact::ContactReport,
     /// The contact block of result.json.
@@ -210,8 +208,10 @@ impl ContactModel {
             .collect())
     }
 
-    /// The reaction, force balance, half-width and contact block of one
-    /// solved load.
+    /// The force balance, half-width and contact block of one solved load.
+    /// The reaction K u − f, a product with the whole stiffness, is left to
+    /// the callers that use it ([`fem::contact::ContactSolver::reaction`]):
+    /// the load sweeps of `fig9` and `law` read only the displacements.
     fn result(
         &self,
         ls: &LoadedScene,
@@ -220,7 +220,6 @@ impl ContactModel {
         report: fem::contact::ContactReport,
         time_s: f64,
     ) -> ContactLoadResult {
-        let reaction = self.solver.reaction(&u, f);
         // Force balance of the bodies held by contact, along the applied
         // load. (Across the load, the symmetry planes carry the lateral
         // resultant of the pressure of a quarter model.)
@@ -271,7 +270,6 @@ impl ContactModel {
         };
         ContactLoadResult {
             u,
-            reaction,
             report,
             summary,
             time_s,

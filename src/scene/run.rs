@@ -55,13 +55,14 @@ fn solve(ls: &LoadedScene, cons: &fem::bc::Constraints) -> Result<Solved, fem::F
     } else {
         let mut model = contact_model(ls)?;
         let r = model.solve(ls, 1.0)?;
+        let reaction = model.solver.reaction(&r.u, &load_vector(ls, 1.0)?);
         let t = model.timings;
         let mut phases = timings(t.assembly, t.analysis, t.factorisation, r.time_s);
         // The condensed system S = G K̂⁻¹ Gᵀ on the candidate rows.
         phases.insert("condensed".to_string(), t.condensed);
         Ok(Solved {
             u: r.u,
-            reaction: r.reaction,
+            reaction,
             free_dofs: model.solver.n_free(),
             residual: r.report.residual,
             factor_nnz: model.solver.stats().nnz_l,
