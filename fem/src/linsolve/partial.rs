@@ -8,12 +8,14 @@
 //! structure in sparse matrix computations", SIAM J. Matrix Anal. Appl.
 //! 15:62). W is stored on the rows of the union of all columns' paths
 //! only. The columns are sorted by their first supernode (the factor is
-//! postordered, so neighbours share subtrees) and solved in groups of
-//! [`GROUP`], each group on one thread and visiting only its own columns'
-//! paths; the supernodes on the paths of at least half of the groups (the
-//! top separators, which nearly every column crosses) are then solved for
-//! all columns together, with wider kernels. Skipping a supernode whose
-//! rows are zero in a group changes no value.
+//! postordered, so neighbours share subtrees) and marked in groups of
+//! [`GROUP`] with the supernodes of their paths. At each supernode, the
+//! runs of consecutive groups whose paths cross it are solved as one
+//! block of columns, and only those: skipping a supernode whose rows are
+//! zero in a group changes no value. The supernodes below the top
+//! separators (those on the paths of fewer than half of the groups) are
+//! solved first, then the top ones; each pass shares the columns out
+//! between the threads in spans of whole groups of about equal work.
 
 use faer::linalg::matmul::matmul;
 use faer::linalg::matmul::triangular::{self, BlockStructure};
@@ -263,42 +265,21 @@ pub(crate) fn forward_columns(
     }
     let n_groups = group_marks.len();
     let top: Vec<bool> = count.iter().map(|&c| c > 0 && 2 * c >= n_groups).collect();
-    let forward = |xc: &mut [f64], visit: &dyn Fn(usize) -> bool, kpar: Par| {
-        let k = xc.len() / r_total;
-        let mut tmp = Vec::new();
-        for s in (0..ns).filter(|&s| visit(s)) {
-            let pat = &ss.rows()[ss.row_ptr()[s]..ss.row_ptr()[s + 1]];
-            let step = Step {
-                x: &mut *xc,
-                ld: r_total,
-                ncols: k,
-                row: offset[s],
-            };
-            let p_s = step_par(end[s] - begin[s], pat.len(), k, kpar);
-            forward_step(blocks(ss, l, s), step, pat, compact, &mut tmp, p_s);
-        }
-    };
-    use rayon::prelude::*;
     let threads = par.degree().clamp(1, n_groups);
-    // Below the top: each group on its own paths.
-    let groups: Vec<(usize, &mut [f64])> = w.chunks_mut(r_total * GROUP).enumerate().collect();
-    let below = |(g, xc): (usize, &mut [f64]), kpar: Par| {
-        let gm = &group_marks[g];
-        forward(xc, &|s| gm[s] && !top[s], kpar)
+    let ctx = Paths {
+        ss,
+        l,
+        group_marks: &group_marks,
+        offset: &offset,
+        compact: &compact,
+        r_total,
     };
-    if threads > 1 {
-        groups.into_par_iter().for_each(|gx| below(gx, Par::Seq));
-    } else {
-        groups.into_iter().for_each(|gx| below(gx, par));
-    }
-    // The top, every column: the columns split between the threads.
-    if threads > 1 {
-        let per = m.div_ceil(threads);
-        w.par_chunks_mut(r_total * per)
-            .for_each(|xc| forward(xc, &|s| top[s], Par::Seq));
-    } else {
-        forward(&mut w, &|s| top[s], par);
-    }
+    // Below the top, then the top: each a pass over the supernodes it
+    // admits, in postorder, with the columns shared out between the
+    // threads in spans of whole groups of about equal work.
+    let below = |s: usize| count[s] > 0 && !top[s];
+    ctx.solve(&mut w, &below, threads, par);
+    ctx.solve(&mut w, &|s| top[s], threads, par);
     ForwardColumns {
         w,
         rows,
@@ -306,4 +287,135 @@ pub(crate) fn forward_columns(
         par,
         n: ss.n(),
     }
+}
+
+/// What the passes of [`forward_columns`] share.
+struct Paths<'a> {
+    ss: &'a dyn Layout,
+    l: &'a [f64],
+    /// Per group of [`GROUP`] columns, the supernodes of its paths.
+    group_marks: &'a [Vec<bool>],
+    /// Per supernode, its first row of W (if stored).
+    offset: &'a [usize],
+    /// The row of W of a pivot.
+    compact: &'a (dyn Fn(usize) -> usize + Sync),
+    /// Rows of W.
+    r_total: usize,
+}
+
+impl Paths<'_> {
+    /// The forward steps at the supernodes `visit` admits, in postorder,
+    /// for the columns of W: on `threads` threads, each with a span of
+    /// whole groups of about equal work at those supernodes.
+    ///
+    /// Measured on the default scene (285 columns, 18 groups; the median
+    /// of 8 repeats in one process): the pass below the top took 0.18-0.20
+    /// s this way, against 0.27-0.30 s with each group a task of its own
+    /// (whose steps are only 16 columns wide); one pass over all the
+    /// supernodes, top included, took 0.51 s against 0.48 s for the two.
+    fn solve(
+        &self,
+        w: &mut [f64],
+        visit: &(dyn Fn(usize) -> bool + Sync),
+        threads: usize,
+        par: Par,
+    ) {
+        let (ss, r_total) = (self.ss, self.r_total);
+        let ns = ss.n_super();
+        let work = |s: usize| {
+            let (c, h) = (
+                ss.end()[s] - ss.begin()[s],
+                ss.row_ptr()[s + 1] - ss.row_ptr()[s],
+            );
+            (c * (c + 2 * h)) as f64
+        };
+        let group_work: Vec<f64> = self
+            .group_marks
+            .iter()
+            .map(|gm| (0..ns).filter(|&s| gm[s] && visit(s)).map(work).sum())
+            .collect();
+        let spans = balanced_spans(&group_work, threads);
+        if spans.len() < 2 {
+            return self.solve_span((0, self.group_marks.len()), w, visit, par);
+        }
+        let m = w.len() / r_total;
+        let mut chunks = Vec::with_capacity(spans.len());
+        let mut rest = w;
+        for &(g0, g1) in &spans {
+            let cols = (g1 * GROUP).min(m) - g0 * GROUP;
+            let (head, tail) = rest.split_at_mut(cols * r_total);
+            chunks.push(((g0, g1), head));
+            rest = tail;
+        }
+        use rayon::prelude::*;
+        chunks
+            .into_par_iter()
+            .for_each(|(span, xc)| self.solve_span(span, xc, visit, Par::Seq));
+    }
+
+    /// The forward steps of the groups [g0, g1), whose columns `xc` holds,
+    /// at the supernodes `visit` admits: at each, every run of consecutive
+    /// groups whose paths cross it as one block of columns.
+    fn solve_span(
+        &self,
+        (g0, g1): (usize, usize),
+        xc: &mut [f64],
+        visit: &(dyn Fn(usize) -> bool + Sync),
+        par: Par,
+    ) {
+        let (ss, r_total) = (self.ss, self.r_total);
+        let ncols = xc.len() / r_total;
+        let mut tmp = Vec::new();
+        for s in (0..ss.n_super()).filter(|&s| visit(s)) {
+            let pat = &ss.rows()[ss.row_ptr()[s]..ss.row_ptr()[s + 1]];
+            let mut g = g0;
+            while g < g1 {
+                if !self.group_marks[g][s] {
+                    g += 1;
+                    continue;
+                }
+                let run = g;
+                while g < g1 && self.group_marks[g][s] {
+                    g += 1;
+                }
+                let (c0, c1) = ((run - g0) * GROUP, ((g - g0) * GROUP).min(ncols));
+                let step = Step {
+                    x: &mut xc[c0 * r_total..c1 * r_total],
+                    ld: r_total,
+                    ncols: c1 - c0,
+                    row: self.offset[s],
+                };
+                let p_s = step_par(ss.end()[s] - ss.begin()[s], pat.len(), c1 - c0, par);
+                forward_step(
+                    blocks(ss, self.l, s),
+                    step,
+                    pat,
+                    self.compact,
+                    &mut tmp,
+                    p_s,
+                );
+            }
+        }
+    }
+}
+
+/// Splits the items (with their work) into at most `parts` contiguous
+/// spans [a, b) of about equal work: a span ends where the cumulative work
+/// first reaches its share.
+pub(super) fn balanced_spans(work: &[f64], parts: usize) -> Vec<(usize, usize)> {
+    let total: f64 = work.iter().sum();
+    let mut spans = Vec::with_capacity(parts);
+    let (mut start, mut acc) = (0, 0.0);
+    for (i, &w) in work.iter().enumerate() {
+        acc += w;
+        let share = total * (spans.len() + 1) as f64 / parts as f64;
+        if acc >= share && spans.len() + 1 < parts && i + 1 < work.len() {
+            spans.push((start, i + 1));
+            start = i + 1;
+        }
+    }
+    if start < work.len() {
+        spans.push((start, work.len()));
+    }
+    spans
 }

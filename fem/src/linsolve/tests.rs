@@ -459,9 +459,10 @@ fn split_columns_solve_like_single_columns() {
 }
 
 /// Goal: the kept forward columns W = L⁻¹ P B (`ForwardColumns`) of
-/// enough sparse columns to make several groups (so that both the
-/// per-group paths and the shared top of `super::partial` run, on two
-/// threads) give, on both structures and against full solves of the same
+/// enough sparse columns to make several groups (7 of 16 columns, spread
+/// over the grid, so that both passes of `super::partial` run on two
+/// threads, in spans of several groups whose paths cross a supernode in
+/// runs with gaps between them) give, on both structures and against full solves of the same
 /// factor: Bᵀ A⁻¹ B = Wᵀ W; Bᵀ A⁻¹ b = Wᵀ y with y from the forward sweep;
 /// and A⁻¹ (b + B z) from the backward sweep of y + W z; and the
 /// products of several vectors at once equal those one at a time.
@@ -477,7 +478,7 @@ fn forward_columns_and_sweeps_are_partial_solves() {
     pool.install(|| {
         let (pat, vals, node_of) = grid3(11, 10, 9);
         let n = pat.n;
-        let cols: Vec<Vec<(usize, f64)>> = (0..45)
+        let cols: Vec<Vec<(usize, f64)>> = (0..100)
             .map(|k| {
                 let i = (k * 97) % n;
                 vec![(i, 1.0), ((i + 3) % n, -0.5)]
@@ -549,4 +550,46 @@ fn forward_columns_and_sweeps_are_partial_solves() {
             }
         }
     });
+}
+
+/// Goal: `balanced_spans` covers the items with at most `parts`
+/// contiguous spans, in order, each ending where the cumulative work
+/// first reaches its share (a span of one item may pass several shares),
+/// so that no span's work exceeds its share of the total by more than its
+/// last item; and items of no work still make spans that cover them. Exact: sums of small integers in f64.
+#[test]
+fn balanced_spans_cover_the_items_with_their_shares() {
+    use super::partial::balanced_spans;
+    let work = [5.0, 1.0, 1.0, 1.0, 4.0, 0.0, 2.0, 2.0];
+    for parts in 1..=10 {
+        let spans = balanced_spans(&work, parts);
+        assert!(
+            !spans.is_empty() && spans.len() <= parts,
+            "{parts}: {spans:?}"
+        );
+        assert_eq!(spans[0].0, 0);
+        assert_eq!(spans.last().unwrap().1, work.len());
+        for pair in spans.windows(2) {
+            assert_eq!(pair[0].1, pair[1].0, "{parts}: {spans:?}");
+        }
+        let total: f64 = work.iter().sum();
+        let mut acc = 0.0;
+        for (k, &(a, b)) in spans.iter().enumerate() {
+            assert!(a < b, "{parts}: empty span in {spans:?}");
+            acc += work[a..b].iter().sum::<f64>();
+            let share = total * (k + 1) as f64 / parts as f64;
+            if k + 1 < spans.len() {
+                assert!(acc >= share, "{parts}: span {k} ends before its share");
+                assert!(
+                    b - a == 1 || acc - work[b - 1] < share,
+                    "{parts}: span {k} ends after its share"
+                );
+            }
+        }
+    }
+    assert_eq!(
+        balanced_spans(&[5.0, 1.0, 1.0, 1.0, 4.0, 0.0, 2.0, 2.0], 2),
+        vec![(0, 4), (4, 8)]
+    );
+    assert_eq!(balanced_spans(&[0.0; 3], 2), vec![(0, 1), (1, 3)]);
 }
