@@ -24,12 +24,15 @@ use faer::{Accum, MatMut, MatRef, Par};
 use super::solve::{blocks, forward_step, step_par, Step};
 use super::symbolic::Layout;
 
-/// Columns solved together below the top separators. Measured on the
-/// default scene's 285 candidate rows (pair-quarter TET10, 212,625
+/// Columns marked together with the supernodes of their paths. Measured
+/// on the default scene's 285 candidate rows (pair-quarter TET10, 212,625
 /// DOFs; flop counts of the forward steps): the union of all paths costs
 /// 3.7e10 flops, groups of 16 1.8e10, groups of 32 2.2e10, each column on
-/// its own path 1.4e10. Smaller groups skip more but run narrower dense
-/// kernels; 8, 16 and 32 took alike within the machine's noise.
+/// its own path 1.4e10. Smaller groups skip more; the runs of consecutive
+/// groups keep the dense kernels wide. The whole condensation there took
+/// a median 0.62 s with groups of 8, 0.64-0.68 s with 16 and 0.73 s with
+/// 32 (2026-12-24, 6-8 interleaved runs each; 8 against 16 was faster in
+/// 10 of 14, an edge inside the noise, so 16 stays).
 const GROUP: usize = 16;
 
 /// The supernodal elimination tree of a layout: the supernode of every
