@@ -151,11 +151,48 @@ pub fn project_on_face_from(x: &[[f64; 3]], p: [f64; 3], xi0: [f64; 2], clamped:
 /// faces' bounding boxes.
 pub struct FaceGrid {
     faces: Vec<usize>,
+    /// Per face: a box holding all of it ([`hull_box`]), m.
+    hulls: Vec<([f64; 3], [f64; 3])>,
     lo: [f64; 3],
     cell: f64,
     buckets: HashMap<[i64; 3], Vec<u32>>,
     /// Largest face diameter, m.
     pub max_diameter: f64,
+}
+
+/// A box holding the whole face with nodes `x` (3 or 6, m): the box of
+/// its Bézier control points. A TRI6 face can bulge beyond the box of its
+/// nodes (an edge through 0, 1, 1 at t = 0, ½, 1 reaches 9/8 at t = ¾),
+/// but the quadratic map is the Bézier form with control points at the
+/// corners and, per edge (a, b) with mid-node m, at 2 x_m − (x_a + x_b)/2,
+/// and a Bézier triangle lies in the convex hull of its control points.
+fn hull_box(x: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut grow = |p: [f64; 3]| {
+        for d in 0..3 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    };
+    for &p in &x[..3] {
+        grow(p);
+    }
+    if x.len() == 6 {
+        for (k, [a, b]) in tri::EDGES.iter().enumerate() {
+            grow(std::array::from_fn(|d| {
+                2.0 * x[3 + k][d] - 0.5 * (x[*a][d] + x[*b][d])
+            }));
+        }
+    }
+    (lo, hi)
+}
+
+/// Distance from `p` to the box [lo, hi], m: at most the distance to any
+/// point in it.
+fn box_distance(p: [f64; 3], (lo, hi): ([f64; 3], [f64; 3])) -> f64 {
+    let v: [f64; 3] = std::array::from_fn(|d| (lo[d] - p[d]).max(p[d] - hi[d]).max(0.0));
+    dot(v, v).sqrt()
 }
 
 /// Nodal coordinates of face `f` (the first `mesh.face(f).len()` are set), m.
@@ -185,8 +222,13 @@ impl FaceGrid {
             }
         }
         let cell = max_d.max(f64::MIN_POSITIVE);
+        let hulls = faces
+            .iter()
+            .map(|&f| hull_box(&face_coords(mesh, f)[..mesh.face(f).len()]))
+            .collect();
         let mut grid = FaceGrid {
             faces: faces.to_vec(),
+            hulls,
             lo,
             cell,
             buckets: HashMap::new(),
@@ -238,37 +280,53 @@ impl FaceGrid {
 
     /// The closest projection of `p` onto the faces within one bucket of it
     /// (so at least within the largest face diameter). None if no face is near.
+    ///
+    /// Faces within round-off of the smallest distance (1e-9 of a bucket)
+    /// tie: the first one inside its face wins, else the first one, in the
+    /// order of [`FaceGrid::faces`]. A face is projected only if its hull
+    /// box ([`hull_box`]) is within the smallest distance so far (plus the
+    /// tie margin), nearest boxes first: on a graded surface a bucket of the
+    /// largest face's size holds hundreds of small faces, and a projection
+    /// costs a few Gauss-Newton steps, while a box distance costs six
+    /// comparisons. The boxes hold the faces, so a face left out is farther
+    /// than the winner and outside the tie margin: the answer is that of
+    /// projecting onto every face in the buckets.
     pub fn closest(&self, mesh: &Mesh, p: [f64; 3]) -> Option<Projection> {
-        let mut best: Option<Projection> = None;
-        for i in self.near(p, p) {
+        let tie = 1e-9 * self.cell;
+        let mut near: Vec<(f64, u32)> = self
+            .near(p, p)
+            .into_iter()
+            .map(|i| (box_distance(p, self.hulls[i as usize]), i))
+            .collect();
+        near.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut best = f64::INFINITY;
+        let mut found: Vec<(u32, Projection)> = Vec::new();
+        for &(bound, i) in &near {
+            if bound > best + tie {
+                break;
+            }
             let f = self.faces[i as usize];
             let x = face_coords(mesh, f);
             let on = project_on_face(&x[..mesh.face(f).len()], p);
             let v = sub(p, on.x);
-            let cand = Projection {
-                face: f,
-                xi: on.xi,
-                x: on.x,
-                normal: on.normal,
-                distance: dot(v, v).sqrt(),
-                inside: on.inside,
-            };
-            best = match best {
-                None => Some(cand),
-                Some(b) => {
-                    // The smaller distance wins; within round-off of a tie,
-                    // a projection inside its face beats a clamped one.
-                    let tie = (cand.distance - b.distance).abs() <= 1e-9 * self.cell;
-                    let better = if tie {
-                        cand.inside && !b.inside
-                    } else {
-                        cand.distance < b.distance
-                    };
-                    Some(if better { cand } else { b })
-                }
-            };
+            let distance = dot(v, v).sqrt();
+            best = best.min(distance);
+            found.push((
+                i,
+                Projection {
+                    face: f,
+                    xi: on.xi,
+                    x: on.x,
+                    normal: on.normal,
+                    distance,
+                    inside: on.inside,
+                },
+            ));
         }
-        best
+        found.retain(|(_, c)| c.distance <= best + tie);
+        found.sort_unstable_by_key(|(i, _)| *i);
+        let first_inside = found.iter().find(|(_, c)| c.inside);
+        first_inside.or(found.first()).map(|(_, c)| *c)
     }
 }
 
@@ -283,4 +341,134 @@ pub fn bounds(mesh: &Mesh, nodes: &[usize]) -> ([f64; 3], [f64; 3]) {
         }
     }
     (lo, hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Goal: [`hull_box`] holds the whole of a curved TRI6 face, where the
+    /// box of its nodes does not. The face bulges: its mid-edge nodes sit
+    /// off the corners' plane and off the edges' midpoints, so the map
+    /// overshoots the nodes. Exact containment is expected up to the
+    /// round-off of evaluating the map (1e-15 of the face's size).
+    #[test]
+    fn hull_box_holds_the_curved_face() {
+        let x = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.5, -0.2, 0.3],
+            [0.7, 0.7, 0.3],
+            [-0.2, 0.5, 0.3],
+        ];
+        let (lo, hi) = hull_box(&x);
+        let (nlo, nhi) = hull_box(&x[..3]);
+        let nodes_hi = x
+            .iter()
+            .fold(nhi, |h, p| std::array::from_fn(|d| h[d].max(p[d])));
+        let nodes_lo = x
+            .iter()
+            .fold(nlo, |l, p| std::array::from_fn(|d| l[d].min(p[d])));
+        let mut beyond_nodes = false;
+        let steps = 40;
+        for i in 0..=steps {
+            for j in 0..=steps - i {
+                let xi = [i as f64 / steps as f64, j as f64 / steps as f64];
+                let (p, _, _) = tangents(&x, xi);
+                for d in 0..3 {
+                    assert!(
+                        p[d] >= lo[d] - 1e-15 && p[d] <= hi[d] + 1e-15,
+                        "{p:?} at {xi:?}"
+                    );
+                    beyond_nodes |= p[d] > nodes_hi[d] || p[d] < nodes_lo[d];
+                }
+            }
+        }
+        assert!(beyond_nodes, "the face must bulge beyond its nodes' box");
+    }
+
+    /// The closest projection as it was before the hull boxes: every face
+    /// in the buckets projected, in order, the smaller distance winning and,
+    /// within 1e-9 of a bucket, a face inside beating a clamped one.
+    fn closest_by_every_face(grid: &FaceGrid, mesh: &Mesh, p: [f64; 3]) -> Option<Projection> {
+        let mut best: Option<Projection> = None;
+        for i in grid.near(p, p) {
+            let f = grid.faces[i as usize];
+            let x = face_coords(mesh, f);
+            let on = project_on_face(&x[..mesh.face(f).len()], p);
+            let v = sub(p, on.x);
+            let cand = Projection {
+                face: f,
+                xi: on.xi,
+                x: on.x,
+                normal: on.normal,
+                distance: dot(v, v).sqrt(),
+                inside: on.inside,
+            };
+            best = match best {
+                None => Some(cand),
+                Some(b) => {
+                    let tie = (cand.distance - b.distance).abs() <= 1e-9 * grid.cell;
+                    let better = if tie {
+                        cand.inside && !b.inside
+                    } else {
+                        cand.distance < b.distance
+                    };
+                    Some(if better { cand } else { b })
+                }
+            };
+        }
+        best
+    }
+
+    /// Goal: the pruned search of [`FaceGrid::closest`] gives exactly the
+    /// answer of projecting onto every face in the buckets, on a graded
+    /// TET10 contact surface (the suite's small pair-quarter mesh), for the
+    /// nodes of the other body's contact surface (on it or across the gap,
+    /// many of them over shared edges and corners, where faces tie) and
+    /// for points off the surface on both sides. Same face, same bits.
+    #[test]
+    fn closest_equals_projecting_onto_every_face() {
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../meshes/pair_quarter_small_tet10.msh");
+        let mesh = crate::io::gmsh::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        let master = &mesh
+            .group("contact_a", crate::mesh::GroupDim::Surface)
+            .unwrap()
+            .members;
+        let grid = FaceGrid::new(&mesh, master);
+        let mut points: Vec<[f64; 3]> = Vec::new();
+        for name in ["contact_b", "contact_a"] {
+            for n in mesh.surface_nodes(name).unwrap() {
+                let x = mesh.nodes[n];
+                points.push(x);
+                for s in [-0.3, 0.3] {
+                    let h = s * grid.max_diameter;
+                    points.push([x[0] + h, x[1] + 0.5 * h, x[2] - 0.25 * h]);
+                }
+            }
+        }
+        let mut candidates = 0;
+        for &q in &points {
+            let (a, b) = (
+                grid.closest(&mesh, q),
+                closest_by_every_face(&grid, &mesh, q),
+            );
+            match (a, b) {
+                (Some(a), Some(b)) => {
+                    assert_eq!((a.face, a.inside), (b.face, b.inside), "at {q:?}");
+                    assert_eq!(a.distance.to_bits(), b.distance.to_bits(), "at {q:?}");
+                    assert_eq!(a.xi.map(f64::to_bits), b.xi.map(f64::to_bits), "at {q:?}");
+                }
+                (None, None) => {}
+                _ => panic!("at {q:?}: {a:?} against {b:?}"),
+            }
+            candidates += grid.near(q, q).len();
+        }
+        assert!(
+            points.len() > 100 && candidates > 10 * points.len(),
+            "too few points or faces"
+        );
+    }
 }
