@@ -4,9 +4,9 @@
 //! held (body B clamped on its loaded face and loaded on its contact
 //! surface instead of touching). Each is a whole `scene::run`: assembly, analysis, factorisation
 //! and the solve (for contact: the condensed system from one pruned
-//! forward solve, and its active-set loop). The two run in interleaved
-//! pairs so that the machine's load affects both alike; the figure is the
-//! ratio per pair. A third run in each set condenses the contact rows by
+//! forward solve, and its active-set loop). The two run next to each
+//! other, in alternating order, so that the machine's load affects both
+//! alike; the figure is the ratio per pair. A third run in each set condenses the contact rows by
 //! the other method (their DOFs ordered last, the factor's trailing
 //! block), so both are measured against the same baseline.
 
@@ -99,9 +99,9 @@ fn trailing(ls: &LoadedScene) -> anyhow::Result<LoadedScene> {
     Ok(scene::from_scene(sc, &ls.path)?)
 }
 
-/// Runs `pairs` interleaved triples (contact with the default
-/// condensation, contact with the trailing block, elasticity) on the
-/// default scene.
+/// Runs `pairs` interleaved triples on the default scene: contact with
+/// the default condensation and elasticity, next to each other in
+/// alternating order, then contact with the trailing block.
 pub fn compare(pairs: usize) -> anyhow::Result<Comparison> {
     let path = crate::study::scene_path("pair-quarter")?;
     let ls = crate::study::load_scene_with(&path, &Default::default())?;
@@ -109,10 +109,20 @@ pub fn compare(pairs: usize) -> anyhow::Result<Comparison> {
     let tb = trailing(&ls)?;
     let mut out = Vec::new();
     let mut free_dofs = 0;
-    for _ in 0..pairs {
-        let (contact_s, contact_phases, n, nc) = timed(&ls)?;
+    for i in 0..pairs {
+        // The two compared runs are neighbours in time, in alternating
+        // order (the load of the shared host drifts over tens of seconds,
+        // and a run's fresh memory can depend on the run before it); the
+        // trailing block follows them.
+        let ((contact_s, contact_phases, n, nc), (elasticity_s, elasticity_phases, _, ne)) =
+            if i % 2 == 0 {
+                let c = timed(&ls)?;
+                (c, timed(&el)?)
+            } else {
+                let e = timed(&el)?;
+                (timed(&ls)?, e)
+            };
         let (trailing_s, trailing_phases, _, nt) = timed(&tb)?;
-        let (elasticity_s, elasticity_phases, _, ne) = timed(&el)?;
         free_dofs = n;
         out.push(Pair {
             contact_s,
