@@ -55,10 +55,14 @@ pub(super) fn forward_step(
     tmp.resize(p * ncols, 0.0);
     let t = MatMut::from_column_major_slice_mut(&mut tmp[..p * ncols], p, ncols);
     matmul(t, Accum::Replace, bot, xs.rb(), 1.0, par);
+    // The targets once per step, not once per column: with the compact
+    // rows of the condensation's W the map is a lookup through a closure,
+    // and a step of a narrow supernode is as much scatter as product.
+    let rows: Vec<usize> = pat.iter().map(|&r| target(r)).collect();
     for c in 0..ncols {
         let xc = &mut st.x[c * ld..(c + 1) * ld];
-        for (&r, &v) in pat.iter().zip(&tmp[c * p..(c + 1) * p]) {
-            xc[target(r)] -= v;
+        for (&r, &v) in rows.iter().zip(&tmp[c * p..(c + 1) * p]) {
+            xc[r] -= v;
         }
     }
 }
