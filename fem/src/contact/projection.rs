@@ -289,8 +289,12 @@ impl FaceGrid {
     /// largest face's size holds hundreds of small faces, and a projection
     /// costs a few Gauss-Newton steps, while a box distance costs six
     /// comparisons. The boxes hold the faces, so a face left out is farther
-    /// than the winner and outside the tie margin: the answer is that of
-    /// projecting onto every face in the buckets.
+    /// than the winner by more than the tie margin and could not have won:
+    /// the answer is that of projecting onto every face in the buckets with
+    /// this rule. The sequential fold it replaced (each face against the
+    /// best so far) agrees with it except where three or more faces form a
+    /// chain of ties longer than the margin; on the suite's meshes it gave
+    /// the same face and bits at every test point (the tests below).
     pub fn closest(&self, mesh: &Mesh, p: [f64; 3]) -> Option<Projection> {
         let tie = 1e-9 * self.cell;
         let mut near: Vec<(f64, u32)> = self
@@ -449,8 +453,23 @@ mod tests {
                 }
             }
         }
-        let mut candidates = 0;
+        let (mut candidates, mut ties) = (0, 0);
         for &q in &points {
+            // Points where two or more faces lie within the tie margin of
+            // the closest (shared edges and corners): the rule's other branch.
+            let d: Vec<f64> = grid
+                .near(q, q)
+                .into_iter()
+                .map(|i| {
+                    let f = grid.faces[i as usize];
+                    let x = face_coords(&mesh, f);
+                    let on = project_on_face(&x[..mesh.face(f).len()], q);
+                    let v = sub(q, on.x);
+                    dot(v, v).sqrt()
+                })
+                .collect();
+            let min = d.iter().copied().fold(f64::INFINITY, f64::min);
+            ties += (d.iter().filter(|&&x| x <= min + 1e-9 * grid.cell).count() > 1) as usize;
             let (a, b) = (
                 grid.closest(&mesh, q),
                 closest_by_every_face(&grid, &mesh, q),
@@ -467,8 +486,9 @@ mod tests {
             candidates += grid.near(q, q).len();
         }
         assert!(
-            points.len() > 100 && candidates > 10 * points.len(),
-            "too few points or faces"
+            points.len() > 100 && candidates > 10 * points.len() && ties > 10,
+            "too few points, faces or ties: {} points, {candidates} candidates, {ties} ties",
+            points.len()
         );
     }
 }

@@ -260,19 +260,22 @@ pub(crate) fn forward_columns(
         let s = tree.super_of[r] as usize;
         offset[s] + (r - begin[s])
     };
-    // The columns are scattered on all threads: the scatter is W's first
-    // touch, whose page faults (the kernel's zeroing of fresh memory) cost
-    // more than the writes themselves.
+    // The columns are scattered on the factor's threads: the scatter is
+    // W's first touch, whose page faults (the kernel's zeroing of fresh
+    // memory) cost more than the writes themselves.
     let mut w = vec![0.0; r_total * m];
-    {
+    let scatter = |(col, &q): (&mut [f64], &usize)| {
+        for &(i, v) in &cols[q] {
+            col[compact(new_of(i))] += v;
+        }
+    };
+    if par.degree() > 1 {
         use rayon::prelude::*;
         w.par_chunks_mut(r_total)
             .zip(order.par_iter())
-            .for_each(|(col, &q)| {
-                for &(i, v) in &cols[q] {
-                    col[compact(new_of(i))] += v;
-                }
-            });
+            .for_each(scatter);
+    } else {
+        w.chunks_mut(r_total).zip(order.iter()).for_each(scatter);
     }
     let n_groups = group_marks.len();
     let top: Vec<bool> = count.iter().map(|&c| c > 0 && 2 * c >= n_groups).collect();

@@ -56,8 +56,9 @@ pub(super) fn forward_step(
     let t = MatMut::from_column_major_slice_mut(&mut tmp[..p * ncols], p, ncols);
     matmul(t, Accum::Replace, bot, xs.rb(), 1.0, par);
     // The targets once per step, not once per column: with the compact
-    // rows of the condensation's W the map is a lookup through a closure,
-    // and a step of a narrow supernode is as much scatter as product.
+    // rows of the condensation's W the map is a lookup through a closure
+    // (measured on the default scene: the condensation's pass below the
+    // top took 0.186-0.199 s against 0.219-0.243 s, 5 interleaved runs).
     let rows: Vec<usize> = pat.iter().map(|&r| target(r)).collect();
     for c in 0..ncols {
         let xc = &mut st.x[c * ld..(c + 1) * ld];
