@@ -28,7 +28,7 @@ pub mod ordering;
 mod partial;
 mod solve;
 mod symbolic;
-mod tree;
+pub(super) mod tree;
 
 pub use cholesky::{
     AnalysisOptions, AnalysisTimings, FactorError, FactorStats, Numeric, SingleFactor,

@@ -270,6 +270,45 @@ fn tree_parallel_matches_faer_loop() {
     });
 }
 
+/// Goal: a unit supernode that runs its kernels on all threads (as it
+/// does once a worker has run out of units) computes the same bits as on
+/// one thread, so that the factor does not depend on which worker ran out
+/// first. Exact equality, no tolerance: the parallel kernels split the
+/// output among the threads, and each entry's sums keep their order.
+/// The grid's unit supernodes are up to 3 × 18 × 17 equations wide, above
+/// faer's 32³ threshold for parallel kernels; the help is counted.
+#[test]
+fn tree_parallel_help_changes_no_bit() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let (pat, vals, node_of) = grid3(18, 17, 16);
+        let n = pat.n;
+        let mut res = Vec::new();
+        for help in [tree::Help::Never, tree::Help::Always] {
+            let mut ch =
+                SparseCholesky::analyse(pat.clone(), &node_of, &Default::default()).unwrap();
+            ch.plan_mut().expect("a tree-parallel plan").help = help;
+            ch.factorize(&vals).unwrap();
+            let helped = ch.numeric_profile().map(|p| p.helped);
+            assert_eq!(helped == Some(0), help == tree::Help::Never, "{helped:?}");
+            let ncols = 2;
+            let mut x: Vec<f64> = (0..n * ncols)
+                .map(|k| ((k * 37) % 23) as f64 - 11.0)
+                .collect();
+            ch.solve_in_place(&mut x, ncols);
+            res.push(x);
+        }
+        let same = res[0]
+            .iter()
+            .zip(&res[1])
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same, "differ by {:e}", rel_diff(&res[1], &res[0]));
+    });
+}
+
 /// Goal: a matrix that is not positive definite is refused by the
 /// tree-parallel loop at the same equation as by faer's loop (the first
 /// failing pivot in elimination order), although two units fail.

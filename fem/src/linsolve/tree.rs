@@ -12,7 +12,9 @@
 //!    top part, so that the units keep every thread busy (longest unit
 //!    first, checked by the list-scheduling bound at analysis);
 //! 2. the units run concurrently, each on one thread with sequential
-//!    kernels (rayon scope, a shared queue);
+//!    kernels (rayon scope, a shared queue); once a worker has run out of
+//!    units, the large supernodes of the units still running use
+//!    parallel kernels, which the idle threads join;
 //! 3. the top part (the separators near the root) runs after them, one
 //!    supernode at a time with faer's parallel dense kernels; the updates
 //!    into a large supernode are split into column blocks that run
@@ -33,6 +35,7 @@
 //! and no unsafe code is needed. A subtree that is not contiguous goes to
 //! the top part.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use super::symbolic::Layout;
@@ -65,6 +68,17 @@ const BALANCE_SLACK: f64 = 0.03;
 /// this is about a millisecond of work).
 const PARALLEL_UPDATE_FLOPS: f64 = 5e7;
 
+/// Unit supernodes with more operations than this run their dense
+/// kernels on all threads once a worker has run out of units (it would
+/// otherwise wait for the last unit to end): about 10 ms of work, so that
+/// waking the pool (microseconds) never matters. Not tuned: the gain comes
+/// from the few largest supernodes at the end of a unit. Measured with it
+/// (2026-12-24, interleaved runs against the loop without help, answers
+/// identical): the default scene's factorisation 0.86× (6 runs, a busy
+/// host) and 0.97× (6 runs, a quieter one), `fig9`'s levels 0.92× (8
+/// runs), the box even within the noise (0.94-1.11×, 4 runs).
+const HELP_FLOPS: f64 = 3e8;
+
 /// The schedule and index maps of a tree-parallel factorisation, computed
 /// once per symbolic analysis.
 #[derive(Debug)]
@@ -94,6 +108,21 @@ pub(crate) struct TreePlan {
     /// their column blocks concurrently ([`PARALLEL_UPDATE_FLOPS`]; tests
     /// lower it to exercise that path on small matrices).
     pub(super) parallel_update_flops: f64,
+    /// When unit supernodes take the threads of the workers that have run
+    /// out of units (tests force it on or off).
+    pub(super) help: Help,
+}
+
+/// When a unit supernode runs its dense kernels on all threads.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Help {
+    /// Above this many operations, once a worker has run out of units
+    /// ([`HELP_FLOPS`]).
+    WhenIdle(f64),
+    /// Always (tests: the values must not change).
+    Always,
+    /// Never.
+    Never,
 }
 
 /// Where the entries of A go in the factor's value layout, grouped by
@@ -234,6 +263,7 @@ impl TreePlan {
             threads,
             max_width,
             parallel_update_flops: PARALLEL_UPDATE_FLOPS,
+            help: Help::WhenIdle(HELP_FLOPS),
         })
     }
 
@@ -422,7 +452,9 @@ struct Ctx<'a> {
 pub struct NumericProfile {
     /// The parallel units (until the last one ends).
     pub units_s: f64,
-    /// Time each worker spent in units (their spread is the imbalance).
+    /// Time each worker spent in its own units (their spread is the
+    /// imbalance; a worker that has run out of units and lends its thread
+    /// to another's kernels does not count that time).
     pub worker_busy_s: Vec<f64>,
     /// The top part: its updates (column ranges in parallel, or one
     /// thread with parallel kernels for small supernodes).
@@ -433,6 +465,9 @@ pub struct NumericProfile {
     /// Estimated operations in the units and in the top part (the
     /// left-looking work model of the plan).
     pub work: (f64, f64),
+    /// Unit supernodes that ran their kernels on all threads because a
+    /// worker had run out of units.
+    pub helped: usize,
 }
 
 /// Numeric factorisation into `l` (faer's layout, length `len_val`) of
@@ -466,21 +501,29 @@ pub(crate) fn factorize(
     let queue = Mutex::new(jobs);
     let failed = Mutex::new(None::<usize>);
     let workers = plan.threads.min(plan.units.len()).max(1);
+    let crew = Crew {
+        active: AtomicUsize::new(workers),
+        workers,
+        helped: AtomicUsize::new(0),
+    };
     rayon::scope(|sc| {
         for _ in 0..workers {
             sc.spawn(|_| {
-                let mut ws = Workspace::new(n, plan.max_width, Par::Seq);
+                let mut ws = Workspace::new(n, plan.max_width, Par::rayon(plan.threads));
                 let mut mine = 0.0;
                 loop {
                     let job = queue.lock().map(|mut q| q.pop()).unwrap_or(None);
                     let Some((_, lo, hi, vals)) = job else { break };
                     let t = std::time::Instant::now();
-                    if let Err(e) = run_unit(&ctx, lo, hi, vals, &mut ws) {
+                    if let Err(e) = run_unit(&ctx, (lo, hi), vals, &mut ws, &crew) {
                         let mut f = failed.lock().unwrap_or_else(|p| p.into_inner());
                         *f = Some(f.map_or(e, |g| g.min(e)));
                     }
                     mine += t.elapsed().as_secs_f64();
                 }
+                // Out of units: this thread is free for the others'
+                // parallel kernels.
+                crew.active.fetch_sub(1, Ordering::Relaxed);
                 busy.lock().unwrap_or_else(|p| p.into_inner()).push(mine);
             });
         }
@@ -496,6 +539,7 @@ pub(crate) fn factorize(
             plan.units.iter().map(|u| u.2).sum(),
             plan.top.iter().map(|&s| plan.work[s]).sum(),
         ),
+        helped: crew.helped.into_inner(),
         ..Default::default()
     };
     let par = Par::rayon(plan.threads);
@@ -508,44 +552,73 @@ pub(crate) fn factorize(
         let (head, tail) = l.split_at_mut(vp[s]);
         let own = &mut tail[..vp[s + 1] - vp[s]];
         let t = std::time::Instant::now();
-        let upd = factor_supernode(&ctx, s, head, 0, own, &mut ws, par)?;
+        let upd = factor_supernode(&ctx, s, (head, 0), own, &mut ws, (par, true))?;
         prof.top_updates_s += upd;
         prof.top_dense_s += t.elapsed().as_secs_f64() - upd;
     }
     failed.map_or(Ok(prof), Err)
 }
 
+/// The workers of the parallel units: how many still run units, and how
+/// many unit supernodes ran their kernels on all threads.
+struct Crew {
+    active: AtomicUsize,
+    workers: usize,
+    helped: AtomicUsize,
+}
+
 /// The supernodes lo..hi of one unit (a contiguous subtree), in order, on
-/// this thread; `vals` holds their values.
+/// this thread; `vals` holds their values. Once another worker has run
+/// out of units, the supernodes above [`HELP_FLOPS`] operations run their
+/// dense kernels on all threads, the idle ones included. Their updates
+/// keep the sequential loop's blocking, so the values do not depend on
+/// which worker ran out first (faer's kernels give the same bits on one
+/// thread or several: `tree_parallel_help_changes_no_bit`).
 fn run_unit(
     ctx: &Ctx<'_>,
-    lo: usize,
-    hi: usize,
+    (lo, hi): (usize, usize),
     vals: &mut [f64],
     ws: &mut Workspace,
+    crew: &Crew,
 ) -> Result<(), usize> {
+    let plan = ctx.plan;
     let vp = ctx.ss.val_ptr();
     let base = vp[lo];
     for s in lo..hi {
         let (head, tail) = vals.split_at_mut(vp[s] - base);
         let own = &mut tail[..vp[s + 1] - vp[s]];
-        factor_supernode(ctx, s, head, base, own, ws, Par::Seq)?;
+        let help = plan.threads > 1
+            && match plan.help {
+                Help::WhenIdle(flops) => {
+                    plan.work[s] > flops && crew.active.load(Ordering::Relaxed) < crew.workers
+                }
+                Help::Always => true,
+                Help::Never => false,
+            };
+        let par = if help {
+            crew.helped.fetch_add(1, Ordering::Relaxed);
+            Par::rayon(plan.threads)
+        } else {
+            Par::Seq
+        };
+        factor_supernode(ctx, s, (head, base), own, ws, (par, false))?;
     }
     Ok(())
 }
 
 /// The left-looking step of supernode s into `own` (its m×w block);
 /// `head[k]` is the factor value at `base + k` and covers every
-/// descendant of s. Returns the wall time of the scatter of A and the
+/// descendant of s. The kernels run with `par`; with `split` (the top
+/// part) the updates of a large supernode run as concurrent column
+/// ranges instead. Returns the wall time of the scatter of A and the
 /// updates, s.
 fn factor_supernode(
     ctx: &Ctx<'_>,
     s: usize,
-    head: &[f64],
-    base: usize,
+    (head, base): (&[f64], usize),
     own: &mut [f64],
     ws: &mut Workspace,
-    par: Par,
+    (par, split): (Par, bool),
 ) -> Result<f64, usize> {
     let t = std::time::Instant::now();
     let ss = ctx.ss;
@@ -563,7 +636,7 @@ fn factor_supernode(
         ws.map[r] = (w + i) as u32;
     }
     let upds = &plan.upd[plan.upd_ptr[s]..plan.upd_ptr[s + 1]];
-    if par != Par::Seq && plan.work[s] > plan.parallel_update_flops {
+    if split && par != Par::Seq && plan.work[s] > plan.parallel_update_flops {
         parallel_updates(ss, upds, (b, e, m), head, base, own, &ws.map);
     } else {
         for &d in upds {
