@@ -571,9 +571,13 @@ struct Crew {
 /// this thread; `vals` holds their values. Once another worker has run
 /// out of units, the supernodes above [`HELP_FLOPS`] operations run their
 /// dense kernels on all threads, the idle ones included. Their updates
-/// keep the sequential loop's blocking, so the values do not depend on
-/// which worker ran out first (faer's kernels give the same bits on one
-/// thread or several: `tree_parallel_help_changes_no_bit`).
+/// keep the sequential loop's blocking, and faer 0.24.4's parallel
+/// kernels split their output between the threads without reordering any
+/// entry's sums, so the values do not depend on which worker ran out
+/// first: `tree_parallel_help_changes_no_bit` checks every bit, and a
+/// scratch probe of the dense product, the triangular product, the dense
+/// Cholesky and the triangular solve at shapes up to 3000 × 1500 gave
+/// the same bits on one thread and on two (2026-12-24).
 fn run_unit(
     ctx: &Ctx<'_>,
     (lo, hi): (usize, usize),
