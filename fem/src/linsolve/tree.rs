@@ -76,7 +76,7 @@ const PARALLEL_UPDATE_FLOPS: f64 = 5e7;
 /// (2026-12-24, interleaved runs against the loop without help, answers
 /// identical): the default scene's factorisation 0.86× (6 runs, a busy
 /// host) and 0.97× (6 runs, a quieter one), `fig9`'s levels 0.92× (8
-/// runs), the box even within the noise (0.94-1.11×, 4 runs).
+/// runs); on the box no gain showed (1.06×, 0.94-1.11, 4 runs).
 const HELP_FLOPS: f64 = 3e8;
 
 /// The schedule and index maps of a tree-parallel factorisation, computed
@@ -120,8 +120,10 @@ pub(super) enum Help {
     /// ([`HELP_FLOPS`]).
     WhenIdle(f64),
     /// Always (tests: the values must not change).
+    #[cfg_attr(not(test), allow(dead_code))]
     Always,
-    /// Never.
+    /// Never (tests).
+    #[cfg_attr(not(test), allow(dead_code))]
     Never,
 }
 
