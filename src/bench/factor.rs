@@ -324,7 +324,7 @@ pub fn print(c: &FactorComparison, p: &super::Peak) {
         let (upd, dense) = (med(&|p| p.top_updates_s), med(&|p| p.top_dense_s));
         let helped = med(&|p| p.helped as f64);
         println!(
-            "  tree-parallel phases (medians): subtrees {units:.2} s ({:.1} GFLOP/s, workers' busy times differ by {idle:.2} s; {helped:.0} unit supernodes on every thread once a worker had run out of units); top part updates {upd:.2} s, dense Cholesky and solves {dense:.2} s ({:.1} GFLOP/s over both)",
+            "  tree-parallel phases (medians): subtrees {units:.2} s ({:.1} GFLOP/s, workers' busy times differ by {idle:.2} s; {helped:.0} unit supernodes with parallel kernels once a worker had run out of units); top part updates {upd:.2} s, dense Cholesky and solves {dense:.2} s ({:.1} GFLOP/s over both)",
             wu / units / 1e9,
             wt / (upd + dense) / 1e9
         );

@@ -270,13 +270,18 @@ fn tree_parallel_matches_faer_loop() {
     });
 }
 
-/// Goal: a unit supernode that runs its kernels on all threads (as it
-/// does once a worker has run out of units) computes the same bits as on
-/// one thread, so that the factor does not depend on which worker ran out
-/// first. Exact equality, no tolerance: the parallel kernels split the
-/// output among the threads, and each entry's sums keep their order.
-/// The grid's unit supernodes are up to 3 × 18 × 17 equations wide, above
-/// faer's 32³ threshold for parallel kernels; the help is counted.
+/// Goal: a unit supernode that runs parallel kernels (as it does once a
+/// worker has run out of units) computes the same bits as on one thread,
+/// so that the factor does not depend on which worker ran out first.
+/// Exact equality, no tolerance: the kernels the units use split their
+/// output among the threads and keep each entry's sums in order (a
+/// one-column product, which faer splits along its inner dimension,
+/// stays on one thread). The top part's column-parallel updates are
+/// forced on as well. What this grid does not reach: a one-column product
+/// large enough for faer to split it (rows × inner dimension of at least
+/// 256², where a unit's update ends on one column); nor does it tell the
+/// column-parallel updates from the sequential loop (run inside the units
+/// as a mutation, they gave the same bits here).
 #[test]
 fn tree_parallel_help_changes_no_bit() {
     let pool = rayon::ThreadPoolBuilder::new()
@@ -290,7 +295,9 @@ fn tree_parallel_help_changes_no_bit() {
         for help in [tree::Help::Never, tree::Help::Always] {
             let mut ch =
                 SparseCholesky::analyse(pat.clone(), &node_of, &Default::default()).unwrap();
-            ch.plan_mut().expect("a tree-parallel plan").help = help;
+            let plan = ch.plan_mut().expect("a tree-parallel plan");
+            plan.help = help;
+            plan.parallel_update_flops = 0.0;
             ch.factorize(&vals).unwrap();
             let helped = ch.numeric_profile().map(|p| p.helped);
             assert_eq!(helped == Some(0), help == tree::Help::Never, "{helped:?}");

@@ -467,8 +467,9 @@ pub struct NumericProfile {
     /// Estimated operations in the units and in the top part (the
     /// left-looking work model of the plan).
     pub work: (f64, f64),
-    /// Unit supernodes that ran their kernels on all threads because a
-    /// worker had run out of units.
+    /// Unit supernodes that ran with parallel kernels because a worker
+    /// had run out of units (faer's size thresholds decide whether a
+    /// kernel then splits).
     pub helped: usize,
 }
 
@@ -573,13 +574,15 @@ struct Crew {
 /// this thread; `vals` holds their values. Once another worker has run
 /// out of units, the supernodes above [`HELP_FLOPS`] operations run their
 /// dense kernels on all threads, the idle ones included. Their updates
-/// keep the sequential loop's blocking, and faer 0.24.4's parallel
-/// kernels split their output between the threads without reordering any
-/// entry's sums, so the values do not depend on which worker ran out
-/// first: `tree_parallel_help_changes_no_bit` checks every bit, and a
-/// scratch probe of the dense product, the triangular product, the dense
-/// Cholesky and the triangular solve at shapes up to 3000 × 1500 gave
-/// the same bits on one thread and on two (2026-12-24).
+/// keep the sequential loop's blocking, and the kernels they use split
+/// their output between the threads without reordering any entry's sums
+/// (faer 0.24.4's matrix products of two or more columns, its triangular
+/// product, dense Cholesky and triangular solve; a one-column product,
+/// which faer splits along its inner dimension, stays on one thread in
+/// [`Update::apply_cols`]), so the values do not depend on which worker
+/// ran out first: `tree_parallel_help_changes_no_bit` checks every bit,
+/// and a scratch probe of those four kernels at shapes up to 3000 × 1500
+/// gave the same bits on one thread and on two (2026-12-24).
 fn run_unit(
     ctx: &Ctx<'_>,
     (lo, hi): (usize, usize),
@@ -762,7 +765,12 @@ impl<'a> Update<'a> {
             1.0,
             par,
         );
-        matmul(t_bot, Accum::Replace, l_bot, rhs, 1.0, par);
+        // One column is a matrix-vector product, which faer 0.24.4 splits
+        // along the inner dimension on several threads (its partial sums
+        // then round differently): it runs on one thread, so that a
+        // unit's values do not depend on whether it had help.
+        let bot_par = if nc == 1 { Par::Seq } else { par };
+        matmul(t_bot, Accum::Replace, l_bot, rhs, 1.0, bot_par);
         for jj in 0..nc {
             let col = self.pat[j0 + jj] - b - col0;
             let dst = &mut own[col * m..(col + 1) * m];
