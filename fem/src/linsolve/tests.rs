@@ -215,7 +215,8 @@ fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
 /// faer's loop: the same solutions of several right-hand sides, and the
 /// same trailing block (nodes ordered last), on a 4-thread pool (so that
 /// the tree is cut into units and a top part even on a smaller machine)
-/// with the column-parallel updates forced on every top supernode.
+/// with the column-parallel updates forced on every top supernode and
+/// every unit supernode allowed to take the idle threads.
 /// Tolerance 1e-12 relative: both are backward-stable Cholesky
 /// factorisations with the same ordering, differing only in the order of
 /// floating-point sums (and the node-level amalgamation); κ ≤ 210 (see
@@ -244,6 +245,10 @@ fn tree_parallel_matches_faer_loop() {
                 assert_eq!(ch.numeric(), numeric);
                 if let Some(plan) = ch.plan_mut() {
                     plan.parallel_update_flops = 0.0;
+                    // Every unit supernode may take the threads of the
+                    // workers out of units (on this 4-thread pool, shared
+                    // out among the running workers).
+                    plan.help = tree::Help::WhenIdle(0.0);
                     let (units, top, _) = plan.summary();
                     assert!(units >= 4 && top >= 1, "{units} units, {top} top");
                 }

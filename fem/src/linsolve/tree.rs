@@ -68,15 +68,16 @@ const BALANCE_SLACK: f64 = 0.03;
 /// this is about a millisecond of work).
 const PARALLEL_UPDATE_FLOPS: f64 = 5e7;
 
-/// Unit supernodes with more operations than this run their dense
-/// kernels on all threads once a worker has run out of units (it would
-/// otherwise wait for the last unit to end): about 10 ms of work, so that
+/// Unit supernodes with more operations than this run parallel dense
+/// kernels once a worker has run out of units (it would otherwise wait for
+/// the last unit to end): about 10 ms of work, so that
 /// waking the pool (microseconds) never matters. Not tuned: the gain comes
 /// from the few largest supernodes at the end of a unit. Measured with it
 /// (2026-12-24, interleaved runs against the loop without help, answers
 /// identical): the default scene's factorisation 0.86× (6 runs, a busy
 /// host) and 0.97× (6 runs, a quieter one), `fig9`'s levels 0.92× (8
-/// runs); on the box no gain showed (1.06×, 0.94-1.11, 4 runs).
+/// runs); on the box no gain showed (1.06×, 0.94-1.11, 4 runs, with no
+/// supernode helped: the noise between identical code paths).
 const HELP_FLOPS: f64 = 3e8;
 
 /// The schedule and index maps of a tree-parallel factorisation, computed
@@ -563,7 +564,7 @@ pub(crate) fn factorize(
 }
 
 /// The workers of the parallel units: how many still run units, and how
-/// many unit supernodes ran their kernels on all threads.
+/// many unit supernodes ran with parallel kernels.
 struct Crew {
     active: AtomicUsize,
     workers: usize,
@@ -571,9 +572,9 @@ struct Crew {
 }
 
 /// The supernodes lo..hi of one unit (a contiguous subtree), in order, on
-/// this thread; `vals` holds their values. Once another worker has run
-/// out of units, the supernodes above [`HELP_FLOPS`] operations run their
-/// dense kernels on all threads, the idle ones included. Their updates
+/// this thread; `vals` holds their values. Once a worker has run out of
+/// units, the supernodes above [`HELP_FLOPS`] operations run parallel
+/// dense kernels, which the idle threads join. Their updates
 /// keep the sequential loop's blocking, and the kernels they use split
 /// their output between the threads without reordering any entry's sums
 /// (faer 0.24.4's matrix products of two or more columns, its triangular
@@ -596,17 +597,25 @@ fn run_unit(
     for s in lo..hi {
         let (head, tail) = vals.split_at_mut(vp[s] - base);
         let own = &mut tail[..vp[s + 1] - vp[s]];
-        let help = plan.threads > 1
-            && match plan.help {
-                Help::WhenIdle(flops) => {
-                    plan.work[s] > flops && crew.active.load(Ordering::Relaxed) < crew.workers
-                }
-                Help::Always => true,
-                Help::Never => false,
-            };
-        let par = if help {
+        // The workers out of units are shared out among those still
+        // running: each splits its kernels into 1 + ⌈idle / running⌉ parts
+        // (2 on two threads), so that on a larger pool one idle worker
+        // does not make every running one split its kernels for all. A
+        // thread that never had a unit is not counted: it may be busy
+        // with other work of the pool (`fig9` solves levels at once; there
+        // counting it gave no gain: 1.06×, 0.93-1.27, 6 interleaved runs).
+        let running = crew.active.load(Ordering::Relaxed).max(1);
+        let idle = crew.workers.saturating_sub(running);
+        let degree = match plan.help {
+            Help::WhenIdle(flops) if plan.work[s] > flops && idle > 0 => {
+                (1 + idle.div_ceil(running)).min(plan.threads)
+            }
+            Help::Always => plan.threads,
+            _ => 1,
+        };
+        let par = if degree > 1 {
             crew.helped.fetch_add(1, Ordering::Relaxed);
-            Par::rayon(plan.threads)
+            Par::rayon(degree)
         } else {
             Par::Seq
         };
