@@ -205,6 +205,16 @@ fn factored(
     ch
 }
 
+/// Runs `f` on a rayon pool of `threads` threads (so that the tree is
+/// cut into units and a top part whatever the machine's cores).
+fn on_pool<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a rayon pool for the test")
+        .install(f)
+}
+
 fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
     let d: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
     let s: f64 = b.iter().map(|y| y * y).sum();
@@ -224,11 +234,7 @@ fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
 /// factor (measured 2.7e-16 and 2.3e-16, trailing block 1.3e-16).
 #[test]
 fn tree_parallel_matches_faer_loop() {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(4)
-        .build()
-        .unwrap();
-    pool.install(|| {
+    on_pool(4, || {
         let (pat, vals, node_of) = grid3(11, 10, 9);
         let n = pat.n;
         let last: Vec<usize> = vec![17, 400, 3, 989];
@@ -289,11 +295,7 @@ fn tree_parallel_matches_faer_loop() {
 /// as a mutation, they gave the same bits here).
 #[test]
 fn tree_parallel_help_changes_no_bit() {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
-    pool.install(|| {
+    on_pool(2, || {
         let (pat, vals, node_of) = grid3(18, 17, 16);
         let n = pat.n;
         let mut res = Vec::new();
@@ -328,11 +330,7 @@ fn tree_parallel_help_changes_no_bit() {
 /// negative whatever the ordering (the updates only subtract squares).
 #[test]
 fn tree_parallel_reports_the_first_bad_pivot() {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(4)
-        .build()
-        .unwrap();
-    pool.install(|| {
+    on_pool(4, || {
         let (pat, mut vals, node_of) = grid3(10, 9, 8);
         for eq in [4usize, pat.n - 7] {
             let p = pat.col_ptr[eq + 1] - 1; // the diagonal ends its column
@@ -349,7 +347,9 @@ fn tree_parallel_reports_the_first_bad_pivot() {
             errs.push(ch.factorize(&vals).unwrap_err());
         }
         assert_eq!(errs[0], errs[1]);
-        assert!(matches!(errs[0], FactorError::NonPositivePivot { equation } if equation == 4 || equation == pat.n - 7));
+        assert!(
+            matches!(errs[0], FactorError::NonPositivePivot { equation } if equation == 4 || equation == pat.n - 7)
+        );
     });
 }
 
@@ -364,11 +364,7 @@ fn concurrent_metis_orderings_are_identical() {
     use rayon::prelude::*;
     let (pat, _, node_of) = grid3(14, 12, 10);
     let alone = node_metis_perm(&pat, &node_of, &[], None).unwrap();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(4)
-        .build()
-        .unwrap();
-    let all: Vec<Vec<usize>> = pool.install(|| {
+    let all: Vec<Vec<usize>> = on_pool(4, || {
         (0..8)
             .into_par_iter()
             .map(|_| node_metis_perm(&pat, &node_of, &[], None).unwrap())
@@ -469,11 +465,7 @@ fn inverse_gram_is_bt_ainv_b() {
 /// more; measured near 1e-16).
 #[test]
 fn split_columns_solve_like_single_columns() {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(3)
-        .build()
-        .unwrap();
-    pool.install(|| {
+    on_pool(3, || {
         let (pat, vals, node_of) = grid3(9, 8, 7);
         let n = pat.n;
         let ncols = 7;
@@ -522,11 +514,7 @@ fn split_columns_solve_like_single_columns() {
 /// taken in another order, κ ≤ 210 (`grid3`).
 #[test]
 fn forward_columns_and_sweeps_are_partial_solves() {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
-    pool.install(|| {
+    on_pool(2, || {
         let (pat, vals, node_of) = grid3(11, 10, 9);
         let n = pat.n;
         let cols: Vec<Vec<(usize, f64)>> = (0..100)
