@@ -252,7 +252,8 @@ fn measure_on(
 /// The box of `row` solved again with METIS on the node graph instead of
 /// the corner graph, right after `row`'s run: the ordering's time, the
 /// factor's operations and the factorisation's time against `row`'s.
-fn print_node_graph(n: usize, row: &BenchRow) -> anyhow::Result<()> {
+/// Returns the node-graph run.
+fn print_node_graph(n: usize, row: &BenchRow) -> anyhow::Result<BenchRow> {
     let nodes = measure_on(n, Ordering::Metis, false, "node graph")?;
     println!(
         "  METIS on the corner graph against the node graph: ordering {:.3} s against {:.3} s ({:.1}x faster); operations {:.3}x, nnz(L) {:.3}x; factorisation {:.3} s against {:.3} s ({:.3}x; {:.1} against {:.1} GFLOP/s)",
@@ -267,7 +268,7 @@ fn print_node_graph(n: usize, row: &BenchRow) -> anyhow::Result<()> {
         row.flops / row.factorisation_s / 1e9,
         nodes.flops / nodes.factorisation_s / 1e9
     );
-    Ok(())
+    Ok(nodes)
 }
 
 fn print_row(r: &BenchRow) {
@@ -398,11 +399,17 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
         &format!("box{} TET10 METIS", args.n),
     )?;
     print_row(&big);
-    print_node_graph(args.n, &big)?;
+    let nodes = print_node_graph(args.n, &big)?;
+    // The first factorisation of the process writes its factor into fresh
+    // memory, which on a VM whose freed pages go back to the host costs
+    // the host's faults too; the node-graph run reuses what it freed.
+    let share = |r: &BenchRow| 100.0 * r.flops / r.factorisation_s / 1e9 / peak1.all();
     println!(
-        "  factorisation: {:.1} GFLOP/s = {:.0}% of the measured {threads}-core FMA peak ({threads} x one core)",
+        "  factorisation: {:.1} GFLOP/s = {:.0}% of the measured {threads}-core FMA peak ({threads} x one core); the process's first factorisation, nnz(L) x 8 B = {:.1} GB of it in fresh memory (the node-graph run right after it: {:.0}%)",
         big.flops / big.factorisation_s / 1e9,
-        100.0 * big.flops / big.factorisation_s / 1e9 / peak1.all()
+        share(&big),
+        8.0 * big.nnz_l as f64 / 1e9,
+        share(&nodes)
     );
     if args.factor_repeats > 0 {
         let c = factor::compare(args.n, args.factor_repeats)?;
