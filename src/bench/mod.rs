@@ -400,12 +400,13 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
     )?;
     print_row(&big);
     let nodes = print_node_graph(args.n, &big)?;
-    // The first factorisation of the process writes its factor into fresh
-    // memory, which on a VM whose freed pages go back to the host costs
-    // the host's faults too; the node-graph run reuses what it freed.
+    // The process's first factorisation of this size writes most of its
+    // factor into memory the process has not used, which on a VM whose
+    // freed pages go back to the host costs the host's faults too; the
+    // node-graph run right after it can reuse much of what it freed.
     let share = |r: &BenchRow| 100.0 * r.flops / r.factorisation_s / 1e9 / peak1.all();
     println!(
-        "  factorisation: {:.1} GFLOP/s = {:.0}% of the measured {threads}-core FMA peak ({threads} x one core); the process's first factorisation, nnz(L) x 8 B = {:.1} GB of it in fresh memory (the node-graph run right after it: {:.0}%)",
+        "  factorisation: {:.1} GFLOP/s = {:.0}% of the measured {threads}-core FMA peak ({threads} x one core); the process's first factorisation of this size, its factor (at least nnz(L) x 8 B = {:.1} GB) mostly in fresh memory (the node-graph run right after it: {:.0}%)",
         big.flops / big.factorisation_s / 1e9,
         share(&big),
         8.0 * big.nnz_l as f64 / 1e9,
