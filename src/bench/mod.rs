@@ -188,6 +188,13 @@ pub struct BenchRow {
     pub flops: f64,
 }
 
+impl BenchRow {
+    /// The factorisation's rate, GFLOP/s.
+    pub fn gflops(&self) -> f64 {
+        self.flops / self.factorisation_s / 1e9
+    }
+}
+
 /// The bench's problem: the TET10 unit box of n×n×n cells, silicon-like
 /// isotropic (169 GPa, 0.22), clamped on x = 0 and loaded by 1 N along −y
 /// on x = 1. Returns the mesh, material, constraints and load (N).
@@ -265,8 +272,8 @@ fn print_node_graph(n: usize, row: &BenchRow) -> anyhow::Result<BenchRow> {
         row.factorisation_s,
         nodes.factorisation_s,
         row.factorisation_s / nodes.factorisation_s,
-        row.flops / row.factorisation_s / 1e9,
-        nodes.flops / nodes.factorisation_s / 1e9
+        row.gflops(),
+        nodes.gflops()
     );
     Ok(nodes)
 }
@@ -281,7 +288,7 @@ fn print_row(r: &BenchRow) {
         r.cells as f64 / r.assembly_s,
         r.analysis_s,
         r.factorisation_s,
-        r.flops / r.factorisation_s / 1e9,
+        r.gflops(),
         r.solve_s,
         r.nnz_l as f64 / 1e6
     );
@@ -401,13 +408,15 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
     print_row(&big);
     let nodes = print_node_graph(args.n, &big)?;
     // The process's first factorisation of this size writes most of its
-    // factor into memory the process has not used, which on a VM whose
-    // freed pages go back to the host costs the host's faults too; the
-    // node-graph run right after it can reuse much of what it freed.
-    let share = |r: &BenchRow| 100.0 * r.flops / r.factorisation_s / 1e9 / peak1.all();
+    // factor into memory the process has not used. On the project's VM,
+    // whose freed pages go back to the host, that cost 1.17-1.42x against
+    // the node-graph run right after it, which can reuse much of what the
+    // first freed, and 1.01-1.10x right after the VM's memory had been
+    // written once (README, Speed; 2026-12-24).
+    let share = |r: &BenchRow| 100.0 * r.gflops() / peak1.all();
     println!(
         "  factorisation: {:.1} GFLOP/s = {:.0}% of the measured {threads}-core FMA peak ({threads} x one core); the process's first factorisation of this size, its factor (at least nnz(L) x 8 B = {:.1} GB) mostly in fresh memory (the node-graph run right after it: {:.0}%)",
-        big.flops / big.factorisation_s / 1e9,
+        big.gflops(),
         share(&big),
         8.0 * big.nnz_l as f64 / 1e9,
         share(&nodes)
