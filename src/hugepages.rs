@@ -23,11 +23,15 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 
+pub mod retain;
+
+pub use retain::{release_all as release_retained, retained_bytes};
+
 /// Blocks at least this large (bytes) are advised.
 pub const LARGE: usize = 4 << 20;
 
 /// A transparent huge page, bytes.
-const HUGE_PAGE: usize = 2 << 20;
+pub(crate) const HUGE_PAGE: usize = 2 << 20;
 
 /// [`System`], with blocks of at least [`LARGE`] bytes advised for
 /// transparent huge pages.
@@ -53,29 +57,64 @@ fn advise(p: *mut u8, size: usize) {
     }
 }
 
-// SAFETY: every method delegates to `System` with the same arguments; the
-// advice neither moves nor changes a block.
+// SAFETY: a block of at least `retain::RETAIN_MIN` bytes (page-aligned
+// or less) comes from `retain`, every other from `System`; the layout
+// passed back on dealloc and realloc is the one the block was made with,
+// so each block returns to the allocator that made it, and a realloc
+// across the threshold copies between them. The advice neither moves nor
+// changes a block.
 unsafe impl GlobalAlloc for HugePages {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if retain::is_kept_kind(layout.size(), layout.align()) {
+            return unsafe { retain::alloc(layout.size(), false) };
+        }
         let p = unsafe { System.alloc(layout) };
         advise(p, layout.size());
         p
     }
 
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        if retain::is_kept_kind(layout.size(), layout.align()) {
+            return unsafe { retain::alloc(layout.size(), true) };
+        }
         let p = unsafe { System.alloc_zeroed(layout) };
         advise(p, layout.size());
         p
     }
 
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        if retain::is_kept_kind(layout.size(), layout.align()) {
+            return unsafe { retain::dealloc(ptr, layout.size()) };
+        }
         unsafe { System.dealloc(ptr, layout) }
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let p = unsafe { System.realloc(ptr, layout, new_size) };
-        advise(p, new_size);
-        p
+        let align = layout.align();
+        let (was, will) = (
+            retain::is_kept_kind(layout.size(), align),
+            retain::is_kept_kind(new_size, align),
+        );
+        if was && will {
+            return unsafe { retain::realloc(ptr, layout.size(), new_size) };
+        }
+        if !was && !will {
+            let p = unsafe { System.realloc(ptr, layout, new_size) };
+            advise(p, new_size);
+            return p;
+        }
+        // Across the threshold: a new block from the other allocator.
+        let Ok(new) = Layout::from_size_align(new_size, align) else {
+            return std::ptr::null_mut();
+        };
+        let q = unsafe { self.alloc(new) };
+        if !q.is_null() {
+            unsafe {
+                std::ptr::copy_nonoverlapping(ptr, q, layout.size().min(new_size));
+                self.dealloc(ptr, layout);
+            }
+        }
+        q
     }
 }
 
@@ -99,8 +138,10 @@ mod tests {
     /// alignments a Vec<f64> and a SIMD buffer ask for.
     #[test]
     fn blocks_behave_as_the_system_allocator_gives_them() {
+        let _s = retain::tests::serial();
         let a = HugePages;
-        for &size in &[64, LARGE - 8, LARGE, 3 * LARGE + 12_345] {
+        let below = retain::RETAIN_MIN - 8; // grows into a kept-kind block
+        for &size in &[64, LARGE - 8, LARGE, 3 * LARGE + 12_345, below] {
             for &align in &[8usize, 64] {
                 let l = Layout::from_size_align(size, align).unwrap();
                 unsafe {
@@ -126,7 +167,15 @@ mod tests {
                         );
                     }
                     *q.add(grown - 1) = 7;
-                    a.dealloc(q, Layout::from_size_align(grown, align).unwrap());
+                    // Shrunk back: for `below`, from a kept-kind block
+                    // to the system's.
+                    let gl = Layout::from_size_align(grown, align).unwrap();
+                    let r = a.realloc(q, gl, size);
+                    assert!(!r.is_null());
+                    for i in (0..size).step_by(4093) {
+                        assert_eq!(*r.add(i), (i % 251) as u8, "shrink of {size}, byte {i}");
+                    }
+                    a.dealloc(r, l);
                 }
             }
         }

@@ -4,7 +4,8 @@ use clap::{Parser, Subcommand};
 use latchfem::cli;
 
 /// The system allocator, with large blocks on transparent huge pages
-/// (fewer page faults; `latchfem::hugepages`).
+/// (fewer page faults) and kept for reuse once freed
+/// (`latchfem::hugepages`).
 #[global_allocator]
 static ALLOC: latchfem::hugepages::HugePages = latchfem::hugepages::HugePages;
 
@@ -49,6 +50,10 @@ enum Command {
 const GATE_FAILED_EXIT: u8 = 2;
 
 fn main() -> std::process::ExitCode {
+    // The memory check before a factorisation counts the blocks the
+    // allocator keeps for reuse as available: a large block reuses them
+    // or gives them back before it takes more (`hugepages::retain`).
+    fem::memory::set_reusable(latchfem::hugepages::retained_bytes);
     // clap exits with 2 on a usage error, which is the failed gate's
     // status: a mistyped flag or value exits with 1 like every error.
     let cli = match Cli::try_parse() {

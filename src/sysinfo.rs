@@ -126,6 +126,8 @@ pub const TOUCH_BYTES: usize = 256 << 20;
 /// which the host had not taken back yet).
 pub fn touch_rates() -> TouchRates {
     let n = TOUCH_BYTES / std::mem::size_of::<f64>();
+    // Fresh memory, not a block the allocator kept for reuse.
+    crate::hugepages::release_retained();
     let mut v: Vec<f64> = Vec::with_capacity(n);
     let t = std::time::Instant::now();
     v.resize(n, 1.0);

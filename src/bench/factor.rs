@@ -32,6 +32,18 @@ pub fn thread_times() -> Option<(f64, f64)> {
     Some((run as f64 * 1e-9, wait as f64 * 1e-9))
 }
 
+/// System CPU time of the process so far (all threads), s: page faults,
+/// the kernel's zeroing of fresh pages and, on a VM, the wait for the
+/// host's backing. `None` where `getrusage` fails.
+pub fn system_time() -> Option<f64> {
+    // SAFETY: getrusage fills the struct it is given.
+    let r = unsafe {
+        let mut r: libc::rusage = std::mem::zeroed();
+        (libc::getrusage(libc::RUSAGE_SELF, &mut r) == 0).then_some(r)
+    }?;
+    Some(r.ru_stime.tv_sec as f64 + r.ru_stime.tv_usec as f64 * 1e-6)
+}
+
 /// One analysis, factorisation and solve of the box.
 #[derive(Clone, Debug)]
 pub struct FactorRun {
@@ -52,6 +64,8 @@ pub struct FactorRun {
     pub factorisation_cpu_s: Option<f64>,
     /// Time the threads waited for a CPU during the factorisation, s.
     pub factorisation_wait_s: Option<f64>,
+    /// Of the CPU time, the system's ([`system_time`]), s.
+    pub factorisation_sys_s: Option<f64>,
     /// One solve with its residual check, s.
     pub solve_s: f64,
     /// Relative residual of the solve.
@@ -123,11 +137,11 @@ pub fn compare(n: usize, repeats: usize) -> anyhow::Result<FactorComparison> {
                 out.schedule = Some(s);
             }
             let values = sys.reduced_values(&k);
-            let c0 = thread_times();
+            let (c0, s0) = (thread_times(), system_time());
             let t = Instant::now();
             sys.factorize(values)?;
             let factorisation_s = t.elapsed().as_secs_f64();
-            let c1 = thread_times();
+            let (c1, s1) = (thread_times(), system_time());
             let d = c0.zip(c1).map(|(a, b)| (b.0 - a.0, b.1 - a.1));
             let t = Instant::now();
             let sol = sys.solve(&asm.pattern, &k, &cons, &f)?;
@@ -141,6 +155,7 @@ pub fn compare(n: usize, repeats: usize) -> anyhow::Result<FactorComparison> {
                 factorisation_s,
                 factorisation_cpu_s: d.map(|x| x.0),
                 factorisation_wait_s: d.map(|x| x.1),
+                factorisation_sys_s: s0.zip(s1).map(|(a, b)| b - a),
                 solve_s,
                 residual: sol.residual,
                 profile: sys.solver().numeric_profile().cloned(),
@@ -194,14 +209,14 @@ fn label(n: Numeric) -> &'static str {
 pub fn print(c: &FactorComparison, p: &super::Peak) {
     let peak = p.all();
     println!(
-        "factorisation loops, box{} TET10 METIS ({} free DOFs, nnz(L) {:.1}M), {} interleaved runs each; GFLOP/s from each loop's own operation count:",
+        "factorisation loops, box{} TET10 METIS ({} free DOFs, nnz(L) {:.1}M), {} interleaved runs each, their factors in memory the allocator kept from the runs before (the first factorisation in fresh memory is the main case above); GFLOP/s from each loop's own operation count; sys_s: the system's CPU time in it:",
         c.n,
         c.dofs,
         c.nnz_l as f64 / 1e6,
         c.runs.len() / 2
     );
     println!(
-        "  {:<14} {:>9} {:>8} {:>10} {:>7} {:>7} {:>7} {:>24} {:>8} {:>6} {:>8} {:>7} {:>9}",
+        "  {:<14} {:>9} {:>8} {:>10} {:>7} {:>7} {:>7} {:>24} {:>8} {:>6} {:>8} {:>7} {:>6} {:>9}",
         "loop",
         "flop",
         "stored_M",
@@ -214,6 +229,7 @@ pub fn print(c: &FactorComparison, p: &super::Peak) {
         "%peak",
         "cpu/wall",
         "wait_s",
+        "sys_s",
         "anal/fact"
     );
     for numeric in [Numeric::Faer, Numeric::TreeParallel] {
@@ -240,9 +256,15 @@ pub fn print(c: &FactorComparison, p: &super::Peak) {
         } else {
             format!("{:.1}", spread(wait).0)
         };
+        let sys: Vec<f64> = rs.iter().filter_map(|r| r.factorisation_sys_s).collect();
+        let sys_s = if sys.is_empty() {
+            "-".to_string()
+        } else {
+            format!("{:.2}", spread(sys).0)
+        };
         let anal = med(&|r| r.analysis_s);
         println!(
-            "  {:<14} {:>9.3e} {:>8.1} {:>10.3} {:>7.3} {:>7.3} {:>7.3} {:>8.3} [{:>6.3}-{:>6.3}] {:>8.1} {:>5.0}% {:>8} {:>7} {:>8.1}%",
+            "  {:<14} {:>9.3e} {:>8.1} {:>10.3} {:>7.3} {:>7.3} {:>7.3} {:>8.3} [{:>6.3}-{:>6.3}] {:>8.1} {:>5.0}% {:>8} {:>7} {:>6} {:>8.1}%",
             label(numeric),
             flops,
             rs[0].stored_l as f64 / 1e6,
@@ -257,6 +279,7 @@ pub fn print(c: &FactorComparison, p: &super::Peak) {
             100.0 * gf / peak,
             cpu_s,
             wait_s,
+            sys_s,
             100.0 * anal / ft
         );
     }

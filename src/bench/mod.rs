@@ -180,6 +180,9 @@ pub struct BenchRow {
     pub ordering_s: f64,
     /// Numeric factorisation, s.
     pub factorisation_s: f64,
+    /// Of the factorisation's CPU time, the system's
+    /// ([`factor::system_time`]), s.
+    pub factorisation_sys_s: Option<f64>,
     /// One solve with residual check, s.
     pub solve_s: f64,
     /// nnz(L).
@@ -234,9 +237,11 @@ fn measure_on(
     };
     let mut sys = fem::system::ReducedSystem::new(&asm.pattern, &cons, &mesh.node_tags, &opts)?;
     let analysis_s = t1.elapsed().as_secs_f64();
-    let t2 = Instant::now();
-    sys.factorize(sys.reduced_values(&k))?;
+    let values = sys.reduced_values(&k);
+    let (t2, s2) = (Instant::now(), factor::system_time());
+    sys.factorize(values)?;
     let factorisation_s = t2.elapsed().as_secs_f64();
+    let factorisation_sys_s = s2.zip(factor::system_time()).map(|(a, b)| b - a);
     let t3 = Instant::now();
     let _sol = sys.solve(&asm.pattern, &k, &cons, &f)?;
     let solve_s = t3.elapsed().as_secs_f64();
@@ -250,6 +255,7 @@ fn measure_on(
         assembly_s,
         analysis_s,
         factorisation_s,
+        factorisation_sys_s,
         solve_s,
         nnz_l: st.nnz_l,
         flops: st.flops,
@@ -263,7 +269,7 @@ fn measure_on(
 fn print_node_graph(n: usize, row: &BenchRow) -> anyhow::Result<BenchRow> {
     let nodes = measure_on(n, Ordering::Metis, false, "node graph")?;
     println!(
-        "  METIS on the corner graph against the node graph: ordering {:.3} s against {:.3} s ({:.1}x faster); operations {:.3}x, nnz(L) {:.3}x; factorisation {:.3} s against {:.3} s ({:.3}x; {:.1} against {:.1} GFLOP/s)",
+        "  METIS on the corner graph against the node graph: ordering {:.3} s against {:.3} s ({:.1}x faster); operations {:.3}x, nnz(L) {:.3}x; factorisation {:.3} s against {:.3} s ({:.3}x; {:.1} against {:.1} GFLOP/s; the second reuses the memory the first freed, so only the operations compare the orderings)",
         row.ordering_s,
         nodes.ordering_s,
         nodes.ordering_s / row.ordering_s,
@@ -276,6 +282,33 @@ fn print_node_graph(n: usize, row: &BenchRow) -> anyhow::Result<BenchRow> {
         nodes.gflops()
     );
     Ok(nodes)
+}
+
+/// The main case's rate against the FMA peak `peak` (GFLOP/s), with its
+/// system time and the node-graph run's after it.
+///
+/// The process's first factorisation of this size writes most of its
+/// factor into memory the process has not used. On the project's VM,
+/// whose freed pages go back to the host, that cost 1.17-1.42x against
+/// the node-graph run right after it, and 1.01-1.10x right after the
+/// VM's memory had been written once (README, Speed; 2026-12-24). The
+/// node-graph run and the loops after it reuse the blocks the allocator
+/// kept (`hugepages::retain`); the system time shows the difference.
+fn print_first_factorisation(big: &BenchRow, nodes: &BenchRow, peak: f64, threads: usize) {
+    let share = |r: &BenchRow| 100.0 * r.gflops() / peak;
+    let sys = |r: &BenchRow| {
+        r.factorisation_sys_s
+            .map_or("-".to_string(), |x| format!("{x:.2}"))
+    };
+    println!(
+        "  factorisation: {:.1} GFLOP/s = {:.0}% of the measured {threads}-core FMA peak ({threads} x one core); the process's first factorisation of this size, its factor (at least nnz(L) x 8 B = {:.1} GB) mostly in fresh memory, {} s of system time (the node-graph run right after it, in memory the allocator kept: {:.0}%, {} s)",
+        big.gflops(),
+        share(big),
+        8.0 * big.nnz_l as f64 / 1e9,
+        sys(big),
+        share(nodes),
+        sys(nodes)
+    );
 }
 
 fn print_row(r: &BenchRow) {
@@ -407,20 +440,7 @@ pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
     )?;
     print_row(&big);
     let nodes = print_node_graph(args.n, &big)?;
-    // The process's first factorisation of this size writes most of its
-    // factor into memory the process has not used. On the project's VM,
-    // whose freed pages go back to the host, that cost 1.17-1.42x against
-    // the node-graph run right after it, which can reuse much of what the
-    // first freed, and 1.01-1.10x right after the VM's memory had been
-    // written once (README, Speed; 2026-12-24).
-    let share = |r: &BenchRow| 100.0 * r.gflops() / peak1.all();
-    println!(
-        "  factorisation: {:.1} GFLOP/s = {:.0}% of the measured {threads}-core FMA peak ({threads} x one core); the process's first factorisation of this size, its factor (at least nnz(L) x 8 B = {:.1} GB) mostly in fresh memory (the node-graph run right after it: {:.0}%)",
-        big.gflops(),
-        share(&big),
-        8.0 * big.nnz_l as f64 / 1e9,
-        share(&nodes)
-    );
+    print_first_factorisation(&big, &nodes, peak1.all(), threads);
     if args.factor_repeats > 0 {
         let c = factor::compare(args.n, args.factor_repeats)?;
         // The peak again after the comparison: a lower figure means other
