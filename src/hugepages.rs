@@ -20,9 +20,14 @@
 //! touched: a block filled from its start holds at most one partly used
 //! huge page (2 MiB) more than with 4 KiB pages, a block touched sparsely
 //! more.
+//!
+//! On a virtual machine whose balloon reports free pages to its host the
+//! advice is not given ([`advice`]): there a huge-page fault meets memory
+//! the host took back, and 4 KiB faults measured up to 5× faster.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 
+pub mod advice;
 pub mod retain;
 
 pub use retain::{release_all as release_retained, retained_bytes};
@@ -38,9 +43,10 @@ pub(crate) const HUGE_PAGE: usize = 2 << 20;
 #[derive(Copy, Clone, Debug, Default)]
 pub struct HugePages;
 
-/// Advises the whole huge pages inside `[p, p + size)`.
+/// Advises the whole huge pages inside `[p, p + size)`, if
+/// [`advice::advised`].
 fn advise(p: *mut u8, size: usize) {
-    if p.is_null() || size < LARGE {
+    if p.is_null() || size < LARGE || !advice::advised() {
         return;
     }
     let start = (p as usize).next_multiple_of(HUGE_PAGE);
@@ -204,10 +210,10 @@ mod tests {
     }
 
     /// A large block's whole huge pages carry the kernel's huge-page advice
-    /// (VmFlags `hg`): the advice is a flag of the mapping, so this holds
-    /// whether or not the kernel then finds free huge pages. Where the
-    /// kernel has no transparent huge pages (no sysfs file) there is no
-    /// advice to check.
+    /// (VmFlags `hg`) when [`advice::advised`], and not otherwise: the
+    /// advice is a flag of the mapping, so this holds whether or not the
+    /// kernel then finds free huge pages. Where the kernel has no
+    /// transparent huge pages (no sysfs file) there is no advice to check.
     #[test]
     #[cfg(target_os = "linux")]
     fn a_large_block_is_advised_for_huge_pages() {
@@ -215,17 +221,35 @@ mod tests {
             eprintln!("skipped: this kernel has no transparent huge pages");
             return;
         }
-        let l = Layout::from_size_align(4 * LARGE, 8).unwrap();
+        let _s = retain::tests::serial();
+        // Below and above the kept blocks' threshold: the system's blocks
+        // and retain's own mappings.
+        for size in [4 * LARGE, retain::RETAIN_MIN + LARGE] {
+            assert!(advised_flag(size, true), "a block of {size} B, advice on");
+        }
+        // Without the advice, on retain's mapping: always a mapping of its
+        // own, whereas the system's block may lie in a heap region that an
+        // earlier advice marked.
+        let size = retain::RETAIN_MIN + LARGE;
+        let off = advised_flag(size, false);
+        advice::set_advised(true);
+        assert!(!off, "a block of {size} B, advice off");
+    }
+
+    /// Whether a fresh block of `size` bytes made with the advice `on`
+    /// carries the mapping flag `hg`.
+    fn advised_flag(size: usize, on: bool) -> bool {
+        advice::set_advised(on);
+        release_retained(); // a fresh mapping, not a kept one
+        let l = Layout::from_size_align(size, 8).unwrap();
         unsafe {
             let p = HugePages.alloc(l);
             assert!(!p.is_null());
             let inner = (p as usize).next_multiple_of(HUGE_PAGE);
             let flags = vm_flags(inner).expect("the block's mapping is in /proc/self/smaps");
             HugePages.dealloc(p, l);
-            assert!(
-                flags.split_whitespace().any(|f| f == "hg"),
-                "VmFlags of the block: {flags}"
-            );
+            release_retained();
+            flags.split_whitespace().any(|f| f == "hg")
         }
     }
 

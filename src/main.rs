@@ -4,8 +4,8 @@ use clap::{Parser, Subcommand};
 use latchfem::cli;
 
 /// The system allocator, with large blocks on transparent huge pages
-/// (fewer page faults) and kept for reuse once freed
-/// (`latchfem::hugepages`).
+/// (fewer page faults; not on a VM that reports free pages to its host)
+/// and kept for reuse once freed (`latchfem::hugepages`).
 #[global_allocator]
 static ALLOC: latchfem::hugepages::HugePages = latchfem::hugepages::HugePages;
 
@@ -64,6 +64,12 @@ fn main() -> std::process::ExitCode {
             return std::process::ExitCode::FAILURE;
         }
     };
+    // Huge pages for large blocks, unless this VM's balloon reports free
+    // pages to its host (`hugepages::advice`).
+    if let Err(e) = latchfem::hugepages::advice::configure() {
+        eprintln!("latchfem: {e}");
+        return std::process::ExitCode::FAILURE;
+    }
     match dispatch(cli) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) if e.downcast_ref::<latchfem::law::GateFailed>().is_some() => {

@@ -118,7 +118,7 @@ pub struct TouchRates {
 pub const TOUCH_BYTES: usize = 256 << 20;
 
 /// Measures [`TouchRates`] on one block of [`TOUCH_BYTES`] (allocated by
-/// the process's allocator, so with its huge-page advice): what every
+/// the process's allocator, so with its huge-page advice, if any): what every
 /// fresh factor, matrix and work array of a run costs per byte before its
 /// first use. On the 2-core AMD VM (2026-12-24) a probe in C gave 0.55-0.95
 /// GB/s for the first write of fresh memory and 18-20 GB/s for the

@@ -670,3 +670,56 @@ fn unknown_condensation_is_rejected() {
         ],
     );
 }
+
+/// Goal: a wrong value of the huge-page setting (`LATCHFEM_HUGE_PAGES`)
+/// stops the run before any work, naming the variable, the value and the
+/// words it takes; `never` runs the scene to the same answer as the
+/// default (the advice changes how memory is backed, never a value).
+#[test]
+fn huge_page_setting_is_checked() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = |value: &str, dir: &str| {
+        let out = tmp.path().join(dir);
+        let o = Command::new(env!("CARGO_BIN_EXE_latchfem"))
+            .env("LATCHFEM_HUGE_PAGES", value)
+            .arg("run")
+            .arg(scene("cantilever.toml"))
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .expect("the latchfem binary runs");
+        (o, out)
+    };
+    let (o, out) = run("sometimes", "bad");
+    let err = stderr(&o);
+    assert!(
+        !o.status.success(),
+        "expected a non-zero exit; stderr: {err}"
+    );
+    assert!(
+        !out.join("result.json").exists(),
+        "a failed run wrote result.json"
+    );
+    for n in [
+        "LATCHFEM_HUGE_PAGES",
+        "\"sometimes\"",
+        "auto, advise or never",
+    ] {
+        assert!(err.contains(n), "stderr does not contain {n:?}:\n{err}");
+    }
+    let mut answers = Vec::new();
+    for v in ["never", "advise"] {
+        let (o, out) = run(v, v);
+        assert!(o.status.success(), "{v}: {}", stderr(&o));
+        let r = read_json(&out.join("result.json"));
+        answers.push(vec3(
+            &r["mean_displacement"]["tip"],
+            "mean_displacement.tip",
+        ));
+    }
+    // Bit for bit: the same arithmetic on the same values.
+    assert_eq!(
+        answers[0], answers[1],
+        "tip displacement, never against advise"
+    );
+}

@@ -386,8 +386,12 @@ impl Peak {
 pub fn run(args: &BenchOptions) -> anyhow::Result<()> {
     let threads = rayon::current_num_threads();
     println!(
-        "latchfem bench: {threads} threads; transparent huge pages: {} (large blocks advised, src/hugepages.rs)",
-        crate::hugepages::thp_mode().unwrap_or_else(|| "unknown".into())
+        "latchfem bench: {threads} threads; transparent huge pages: {}; {}",
+        crate::hugepages::thp_mode().unwrap_or_else(|| "unknown".into()),
+        crate::hugepages::advice::choice().map_or_else(
+            || "huge-page advice not configured (advised by default)".into(),
+            |c| c.describe()
+        )
     );
     let touch = crate::sysinfo::touch_rates();
     println!(
