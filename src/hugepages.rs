@@ -22,8 +22,10 @@
 //! more.
 //!
 //! On a virtual machine whose balloon reports free pages to its host the
-//! advice is not given ([`advice`]): there a huge-page fault meets memory
-//! the host took back, and 4 KiB faults measured up to 5× faster.
+//! first blocks of a process are not advised ([`advice`]): there a
+//! huge-page fault meets memory the host took back, while 4 KiB faults
+//! take the small free blocks the host still backs, measured up to 5×
+//! faster while they last.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 
@@ -43,10 +45,10 @@ pub(crate) const HUGE_PAGE: usize = 2 << 20;
 #[derive(Copy, Clone, Debug, Default)]
 pub struct HugePages;
 
-/// Advises the whole huge pages inside `[p, p + size)`, if
-/// [`advice::advised`].
+/// Advises the whole huge pages inside the fresh block `[p, p + size)`,
+/// as [`advice::take`] says.
 fn advise(p: *mut u8, size: usize) {
-    if p.is_null() || size < LARGE || !advice::advised() {
+    if p.is_null() || size < LARGE || !advice::take(size) {
         return;
     }
     let start = (p as usize).next_multiple_of(HUGE_PAGE);
