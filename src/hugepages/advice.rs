@@ -12,7 +12,7 @@
 //! reported and so stay backed. Once those are used, 4 KiB faults meet
 //! reported memory too, and huge pages are again the faster (fewer
 //! faults; memory the process freed a moment before is backed until it
-//! is reported). Measured on the 2-core AMD VM (2026-12-24 20:55-21:45
+//! is reported). Measured on the 2-core AMD VM (2026-12-24 20:50-21:51
 //! UTC, reporting on, `page_reporting_order` 9, 3.3 GB free in blocks
 //! below order 9 per `/proc/buddyinfo`):
 //!
@@ -25,15 +25,16 @@
 //! - the command line with no advice at all, in interleaved runs 5-10 s
 //!   apart against the same build advising every block, answers
 //!   identical: the bench's first factorisation of the 200k-equation box
-//!   0.72× (9.3-11.2 s against 13.7-15.2 s, 6 pairs; system time 1.4-1.8
-//!   s against 8.7-9.4 s), `fig9`'s levels 0.79× (5 pairs), `fig9
-//!   --tolerance 1e-3` 0.80× (4 pairs), the whole `latchfem run` of the
-//!   default scene 0.77× (3 pairs); but `latchfem verify`, whose large
-//!   configurations outgrow the small blocks, took 16.0 min against 12.0,
-//!   its factorisations a median 1.19× and its assemblies 1.95× the time
-//!   of the run before (other hours, so partly the host);
+//!   0.73× (medians; 9.3-11.2 s against 13.7-15.2 s, 5 pairs; system
+//!   time 1.4-1.8 s against 8.7-9.4 s), `fig9`'s levels 0.79× (5 pairs),
+//!   `fig9 --tolerance 1e-3` 0.80× (4 pairs), the whole `latchfem run`
+//!   of the default scene 0.77× (3 pairs), all ratios of medians; but
+//!   `latchfem verify`, whose large configurations outgrow the small
+//!   blocks, took 16.0 min against 12.0, its factorisations a median
+//!   1.19× and its assemblies of more than 0.5 s 1.95× the time of the
+//!   run before (other hours, so partly the host);
 //! - this rule (`auto`) against advising every block (`advise`) and no
-//!   advice (`never`), 3 interleaved rounds at 21:45-21:55 UTC, each run
+//!   advice (`never`), 3 interleaved rounds at 21:45-21:51 UTC, each run
 //!   5 s after the one before: the bench's first factorisation of the box
 //!   6.6-7.7 s (44-54% of the FMA peak) against 10.3-12.1 s (31-36%) and
 //!   6.5-9.4 s, its system time 1.0-1.6 s against 6.3-7.4 s; `fig9
