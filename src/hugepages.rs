@@ -234,8 +234,41 @@ mod tests {
         // earlier advice marked.
         let size = retain::RETAIN_MIN + LARGE;
         let off = advised_flag(size, false);
+        // A kept-kind block made without the advice and grown with it:
+        // only the fresh tail is advised.
+        let (head, tail) = grown_flags(size);
         advice::set_advised(true);
         assert!(!off, "a block of {size} B, advice off");
+        assert!(
+            !head && tail,
+            "grown block: head advised {head}, tail advised {tail}"
+        );
+    }
+
+    /// Whether the first huge page and the last of a block of `size`
+    /// bytes made without the advice, then grown to twice its size with
+    /// it, carry the flag `hg`.
+    fn grown_flags(size: usize) -> (bool, bool) {
+        advice::set_advised(false);
+        release_retained();
+        let l = Layout::from_size_align(size, 8).unwrap();
+        unsafe {
+            let p = HugePages.alloc(l);
+            assert!(!p.is_null());
+            advice::set_advised(true);
+            let q = HugePages.realloc(p, l, 2 * size);
+            assert!(!q.is_null());
+            let first = (q as usize).next_multiple_of(HUGE_PAGE);
+            let last = (q as usize + 2 * size) / HUGE_PAGE * HUGE_PAGE - HUGE_PAGE;
+            let hg = |a: usize| {
+                let f = vm_flags(a).expect("the block's mapping is in /proc/self/smaps");
+                f.split_whitespace().any(|f| f == "hg")
+            };
+            let flags = (hg(first), hg(last));
+            HugePages.dealloc(q, Layout::from_size_align(2 * size, 8).unwrap());
+            release_retained();
+            flags
+        }
     }
 
     /// Whether a fresh block of `size` bytes made with the advice `on`

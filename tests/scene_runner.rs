@@ -17,9 +17,15 @@ fn scene(name: &str) -> PathBuf {
 /// than the scene's (so that relative mesh paths must be resolved against
 /// the scene file, not the working directory).
 fn run_scene(name: &str, out: &Path, extra: &[&str]) -> Output {
+    run_scene_with(name, out, extra, &[])
+}
+
+/// [`run_scene`] with environment variables `env` set.
+fn run_scene_with(name: &str, out: &Path, extra: &[&str], env: &[(&str, &str)]) -> Output {
     let cwd = out.parent().expect("temp dir has a parent");
     Command::new(env!("CARGO_BIN_EXE_latchfem"))
         .current_dir(cwd)
+        .envs(env.iter().copied())
         .arg("run")
         .arg(scene(name))
         .arg("--out")
@@ -680,14 +686,12 @@ fn huge_page_setting_is_checked() {
     let tmp = tempfile::tempdir().unwrap();
     let run = |value: &str, dir: &str| {
         let out = tmp.path().join(dir);
-        let o = Command::new(env!("CARGO_BIN_EXE_latchfem"))
-            .env("LATCHFEM_HUGE_PAGES", value)
-            .arg("run")
-            .arg(scene("cantilever.toml"))
-            .arg("--out")
-            .arg(&out)
-            .output()
-            .expect("the latchfem binary runs");
+        let o = run_scene_with(
+            "cantilever.toml",
+            &out,
+            &[],
+            &[("LATCHFEM_HUGE_PAGES", value)],
+        );
         (o, out)
     };
     let (o, out) = run("sometimes", "bad");

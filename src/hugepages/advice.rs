@@ -219,7 +219,11 @@ pub fn configure() -> Result<Choice, SettingError> {
 
 /// Whether a fresh large block of `size` bytes is to be advised: not
 /// while the 4 KiB budget of [`configure`] lasts (the block takes its
-/// share of it), nor when the advice is off.
+/// share of it), nor when the advice is off. `retain`'s grown blocks
+/// count only their fresh tail; a block of the system allocator counts in
+/// full even where it reuses memory the process touched before, so the
+/// budget runs out early rather than late (the old rule: every block
+/// advised).
 pub fn take(size: usize) -> bool {
     if !advised() {
         return false;

@@ -260,7 +260,9 @@ pub(super) unsafe fn alloc(size: usize, zeroed: bool) -> *mut u8 {
                     map_fresh(len)
                 }
             } else {
-                super::advise(q as *mut u8, len);
+                // Only the new tail is fresh; the old pages keep their
+                // mapping's advice.
+                super::advise((q as usize + l) as *mut u8, len.saturating_sub(l));
                 if zeroed {
                     // SAFETY: the first l bytes are the old block's.
                     unsafe { std::ptr::write_bytes(q as *mut u8, 0, l.min(size)) };
@@ -340,7 +342,8 @@ pub(super) unsafe fn realloc(p: *mut u8, old_size: usize, new_size: usize) -> *m
     if q == libc::MAP_FAILED {
         return std::ptr::null_mut();
     }
-    super::advise(q as *mut u8, l1);
+    // Only a grown tail is fresh (lengths are whole huge pages).
+    super::advise((q as usize + l0) as *mut u8, l1.saturating_sub(l0));
     let mut k = lock();
     k.live = k.live - l0 + l1;
     k.high = k.high.max(k.live);
